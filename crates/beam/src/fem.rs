@@ -1,0 +1,568 @@
+//! A 2-D Euler–Bernoulli frame solver: the independent finite-element cross-check of the
+//! analytic constants (the thesis used ANSYS, section 3.3).
+//!
+//! Each node has three degrees of freedom (`u`, `v`, `theta`); each element is a straight
+//! two-node frame element with axial stiffness `EA` and Hermite-cubic bending stiffness
+//! `EI`, rotated into the global axes. The piezoelectric actuation is an element
+//! eigen-curvature `kappa` (the bimorph's free curvature, Eq 6), whose equivalent nodal
+//! loads are the end moments `-EI kappa`, `+EI kappa`. The global stiffness is assembled
+//! as a sparse matrix and factorised once by faer's sparse Cholesky; every load case is a
+//! right-hand side of that one factorisation.
+//!
+//! [`AssemblyFem`] builds the bimorph / deflector guide / feedback wire of Fig 3.3 as
+//! three collinear segments of any element count and reports the six compliances of
+//! Eqs 31 and 43, with a mesh-convergence study.
+
+use crate::{Assembly, BeamError, Compliances};
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use serde::Serialize;
+
+/// One frame element between two nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Element {
+    /// First node.
+    pub i: usize,
+    /// Second node.
+    pub j: usize,
+    /// Axial stiffness `E A`, N.
+    pub ea: f64,
+    /// Flexural stiffness `E I`, N m^2.
+    pub ei: f64,
+}
+
+/// A nodal load in global axes.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NodalLoad {
+    /// Node index.
+    pub node: usize,
+    /// Force along x, N.
+    pub fx: f64,
+    /// Force along y, N.
+    pub fy: f64,
+    /// Moment about z, N m.
+    pub moment: f64,
+}
+
+/// One load case: nodal loads plus element eigen-curvatures (piezo actuation).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoadCase {
+    /// Nodal forces and moments.
+    pub nodal: Vec<NodalLoad>,
+    /// `(element, kappa)`: free curvature imposed on an element, 1/m.
+    pub curvature: Vec<(usize, f64)>,
+}
+
+/// Displacements of every node for one load case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Displacements {
+    /// `[u, v, theta]` per node.
+    pub nodes: Vec<[f64; 3]>,
+}
+
+/// A plane frame: nodes, elements, clamped nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Node coordinates `[x, y]`, m.
+    pub nodes: Vec<[f64; 2]>,
+    /// Elements.
+    pub elements: Vec<Element>,
+    /// Nodes with all three degrees of freedom fixed.
+    pub clamped: Vec<usize>,
+    /// Rigid links `(master, slave)`: the slave node moves with the master as a rigid
+    /// body (small rotations), `u_s = u_m - theta_m dy`, `v_s = v_m + theta_m dx`,
+    /// `theta_s = theta_m`. A master must not itself be a slave.
+    pub rigid_links: Vec<(usize, usize)>,
+}
+
+/// Local 6×6 stiffness of a frame element rotated to global axes.
+fn element_stiffness(len: f64, c: f64, s: f64, ea: f64, ei: f64) -> [[f64; 6]; 6] {
+    let a = ea / len;
+    let b = ei / len.powi(3);
+    let l = len;
+    let kl: [[f64; 6]; 6] = [
+        [a, 0.0, 0.0, -a, 0.0, 0.0],
+        [0.0, 12.0 * b, 6.0 * b * l, 0.0, -12.0 * b, 6.0 * b * l],
+        [
+            0.0,
+            6.0 * b * l,
+            4.0 * b * l * l,
+            0.0,
+            -6.0 * b * l,
+            2.0 * b * l * l,
+        ],
+        [-a, 0.0, 0.0, a, 0.0, 0.0],
+        [0.0, -12.0 * b, -6.0 * b * l, 0.0, 12.0 * b, -6.0 * b * l],
+        [
+            0.0,
+            6.0 * b * l,
+            2.0 * b * l * l,
+            0.0,
+            -6.0 * b * l,
+            4.0 * b * l * l,
+        ],
+    ];
+    // T: global -> local, block diagonal [[c, s, 0], [-s, c, 0], [0, 0, 1]].
+    let mut t = [[0.0; 6]; 6];
+    for blk in 0..2 {
+        let o = 3 * blk;
+        t[o][o] = c;
+        t[o][o + 1] = s;
+        t[o + 1][o] = -s;
+        t[o + 1][o + 1] = c;
+        t[o + 2][o + 2] = 1.0;
+    }
+    // K = T^T kl T
+    let mut kt = [[0.0; 6]; 6];
+    for r in 0..6 {
+        for col in 0..6 {
+            kt[r][col] = (0..6).map(|m| kl[r][m] * t[m][col]).sum();
+        }
+    }
+    let mut k = [[0.0; 6]; 6];
+    for r in 0..6 {
+        for col in 0..6 {
+            k[r][col] = (0..6).map(|m| t[m][r] * kt[m][col]).sum();
+        }
+    }
+    k
+}
+
+/// Each global DOF as a combination of equations: `[(equation, coefficient)]`; empty
+/// when clamped. Slave DOFs of rigid links are combinations of their master's.
+type DofMap = Vec<Vec<(usize, f64)>>;
+
+fn dof_map(frame: &Frame) -> Result<(DofMap, usize), BeamError> {
+    let nn = frame.nodes.len();
+    let mut fixed = vec![false; nn];
+    for &c in &frame.clamped {
+        if c >= nn {
+            return Err(BeamError::Mesh {
+                message: format!("clamped node {c} of {nn}"),
+            });
+        }
+        fixed[c] = true;
+    }
+    let mut master = vec![None; nn];
+    for &(m, sl) in &frame.rigid_links {
+        if m >= nn || sl >= nn || m == sl {
+            return Err(BeamError::Mesh {
+                message: format!("rigid link {m} -> {sl} of {nn} nodes"),
+            });
+        }
+        master[sl] = Some(m);
+    }
+    for &(m, _) in &frame.rigid_links {
+        if master[m].is_some() {
+            return Err(BeamError::Mesh {
+                message: format!("rigid-link master {m} is itself a slave"),
+            });
+        }
+    }
+    let mut map: DofMap = vec![Vec::new(); 3 * nn];
+    let mut n = 0;
+    for node in 0..nn {
+        if !fixed[node] && master[node].is_none() {
+            for d in 0..3 {
+                map[3 * node + d] = vec![(n, 1.0)];
+                n += 1;
+            }
+        }
+    }
+    for node in 0..nn {
+        if let Some(m) = master[node] {
+            if fixed[node] {
+                continue;
+            }
+            let dx = frame.nodes[node][0] - frame.nodes[m][0];
+            let dy = frame.nodes[node][1] - frame.nodes[m][1];
+            let (mu, mv, mt) = (
+                map[3 * m].clone(),
+                map[3 * m + 1].clone(),
+                map[3 * m + 2].clone(),
+            );
+            let comb = |a: &[(usize, f64)], b: &[(usize, f64)], cb: f64| {
+                let mut v: Vec<(usize, f64)> = a.to_vec();
+                v.extend(b.iter().map(|&(e, c)| (e, c * cb)));
+                v
+            };
+            map[3 * node] = comb(&mu, &mt, -dy);
+            map[3 * node + 1] = comb(&mv, &mt, dx);
+            map[3 * node + 2] = mt;
+        }
+    }
+    Ok((map, n))
+}
+
+impl Frame {
+    fn check(&self) -> Result<(), BeamError> {
+        let nn = self.nodes.len();
+        if self.clamped.is_empty() {
+            return Err(BeamError::Mesh {
+                message: "no clamped node: the frame is a mechanism".into(),
+            });
+        }
+        for (k, c) in self.nodes.iter().enumerate() {
+            if !(c[0].is_finite() && c[1].is_finite()) {
+                return Err(BeamError::Mesh {
+                    message: format!("node {k} has a non-finite coordinate {c:?}"),
+                });
+            }
+        }
+        for (k, e) in self.elements.iter().enumerate() {
+            if e.i >= nn || e.j >= nn || e.i == e.j {
+                return Err(BeamError::Mesh {
+                    message: format!("element {k} joins nodes {} and {} of {nn}", e.i, e.j),
+                });
+            }
+            if !(e.ea.is_finite() && e.ea > 0.0 && e.ei.is_finite() && e.ei > 0.0) {
+                return Err(BeamError::Mesh {
+                    message: format!(
+                        "element {k}: EA = {}, EI = {} must be finite and > 0",
+                        e.ea, e.ei
+                    ),
+                });
+            }
+            let (dx, dy) = (
+                self.nodes[e.j][0] - self.nodes[e.i][0],
+                self.nodes[e.j][1] - self.nodes[e.i][1],
+            );
+            if dx.hypot(dy) <= 0.0 {
+                return Err(BeamError::Mesh {
+                    message: format!("element {k} has zero length"),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve the frame for every load case with one factorisation.
+    pub fn solve(&self, cases: &[LoadCase]) -> Result<Vec<Displacements>, BeamError> {
+        self.check()?;
+        let nn = self.nodes.len();
+        let (map, n) = dof_map(self)?;
+        if n == 0 {
+            return Err(BeamError::Mesh {
+                message: "every degree of freedom is fixed".into(),
+            });
+        }
+        let mut triplets: Vec<Triplet<usize, usize, f64>> =
+            Vec::with_capacity(self.elements.len() * 21);
+        let mut geometry = Vec::with_capacity(self.elements.len());
+        for e in &self.elements {
+            let (dx, dy) = (
+                self.nodes[e.j][0] - self.nodes[e.i][0],
+                self.nodes[e.j][1] - self.nodes[e.i][1],
+            );
+            let len = dx.hypot(dy);
+            let (c, s) = (dx / len, dy / len);
+            geometry.push((c, s));
+            let k = element_stiffness(len, c, s, e.ea, e.ei);
+            let dofs = [
+                3 * e.i,
+                3 * e.i + 1,
+                3 * e.i + 2,
+                3 * e.j,
+                3 * e.j + 1,
+                3 * e.j + 2,
+            ];
+            for (r, &gr) in dofs.iter().enumerate() {
+                for &(er, cr) in &map[gr] {
+                    for (cidx, &gc) in dofs.iter().enumerate() {
+                        for &(ec, cc) in &map[gc] {
+                            if ec <= er {
+                                triplets.push(Triplet::new(er, ec, cr * cc * k[r][cidx]));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Symmetric Jacobi scaling K~ = S K S, S = diag(K_ii^-1/2): translations and
+        // rotations, soft wire and stiff guide all get unit diagonals before Cholesky.
+        let mut diag = vec![0.0; n];
+        for t in &triplets {
+            if t.row == t.col {
+                diag[t.row] += t.val;
+            }
+        }
+        if let Some(k) = diag.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
+            return Err(BeamError::NotPositiveDefinite {
+                message: format!("equation {k} has no stiffness (diagonal {})", diag[k]),
+                equations: n,
+            });
+        }
+        let scale: Vec<f64> = diag.iter().map(|d| 1.0 / d.sqrt()).collect();
+        for t in triplets.iter_mut() {
+            t.val *= scale[t.row] * scale[t.col];
+        }
+        let kmat =
+            SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| {
+                BeamError::Mesh {
+                    message: format!("assembly failed: {e:?}"),
+                }
+            })?;
+        let llt =
+            kmat.sp_cholesky(faer::Side::Lower)
+                .map_err(|e| BeamError::NotPositiveDefinite {
+                    message: format!("{e:?}"),
+                    equations: n,
+                })?;
+        let mut rhs = Mat::<f64>::zeros(n, cases.len());
+        for (col, case) in cases.iter().enumerate() {
+            for l in &case.nodal {
+                if l.node >= nn {
+                    return Err(BeamError::Mesh {
+                        message: format!("load on node {} of {nn}", l.node),
+                    });
+                }
+                for (d, v) in [l.fx, l.fy, l.moment].into_iter().enumerate() {
+                    for &(e, c) in &map[3 * l.node + d] {
+                        rhs[(e, col)] += c * v;
+                    }
+                }
+            }
+            for &(el, kappa) in &case.curvature {
+                let e = self.elements.get(el).ok_or_else(|| BeamError::Mesh {
+                    message: format!("curvature on element {el} of {}", self.elements.len()),
+                })?;
+                // Equivalent nodal loads of a free curvature: end moments -EI k, +EI k
+                // (rotations are the same in local and global axes).
+                let m = e.ei * kappa;
+                for &(r, c) in &map[3 * e.i + 2] {
+                    rhs[(r, col)] -= c * m;
+                }
+                for &(r, c) in &map[3 * e.j + 2] {
+                    rhs[(r, col)] += c * m;
+                }
+            }
+        }
+        for col in 0..cases.len() {
+            for (r, sc) in scale.iter().enumerate() {
+                rhs[(r, col)] *= sc;
+            }
+        }
+        // Solve, then two steps of iterative refinement against the assembled matrix:
+        // a stiff guide beside a soft wire makes K ill-conditioned, and refinement gives
+        // back the digits the factorisation loses.
+        let b = rhs.clone();
+        llt.solve_in_place(rhs.as_mut());
+        for _ in 0..2 {
+            let mut r = b.clone();
+            for t in &triplets {
+                for col in 0..cases.len() {
+                    r[(t.row, col)] -= t.val * rhs[(t.col, col)];
+                    if t.row != t.col {
+                        r[(t.col, col)] -= t.val * rhs[(t.row, col)];
+                    }
+                }
+            }
+            llt.solve_in_place(r.as_mut());
+            rhs += &r;
+        }
+        for col in 0..cases.len() {
+            for (r, sc) in scale.iter().enumerate() {
+                rhs[(r, col)] *= sc;
+            }
+        }
+        let mut out = Vec::with_capacity(cases.len());
+        for col in 0..cases.len() {
+            let mut nodes = vec![[0.0; 3]; nn];
+            for (node, d) in nodes.iter_mut().enumerate() {
+                for (k, slot) in d.iter_mut().enumerate() {
+                    *slot = map[3 * node + k]
+                        .iter()
+                        .map(|&(e, c)| c * rhs[(e, col)])
+                        .sum();
+                }
+            }
+            if nodes.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(BeamError::NotPositiveDefinite {
+                    message: "solution is not finite".into(),
+                    equations: n,
+                });
+            }
+            out.push(Displacements { nodes });
+        }
+        Ok(out)
+    }
+}
+
+/// Finite-element model of the bimorph / deflector guide / feedback wire assembly.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AssemblyFem {
+    /// The assembly (lengths, stiffnesses, piezo curvature).
+    pub assembly: Assembly,
+    /// `E I` of the deflector guide over `E_f I_f`; `None` makes the guide a rigid link
+    /// (the idealisation of Eqs 25-28).
+    pub guide_stiffness_ratio: Option<f64>,
+    /// Elements in the bimorph, guide and wire segments.
+    pub elements: [usize; 3],
+}
+
+/// Result of one FEM solve of the assembly.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FemResult {
+    /// The six compliances (k1, n1 per volt).
+    pub compliances: Compliances,
+    /// Total element count.
+    pub elements: usize,
+}
+
+/// A mesh-convergence study: results at successive doublings of the mesh.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Convergence {
+    /// Each level's result, coarsest first.
+    pub levels: Vec<FemResult>,
+    /// Largest relative change of any compliance between the last two levels.
+    pub last_change: f64,
+    /// Whether `last_change` fell below the tolerance.
+    pub converged: bool,
+}
+
+impl AssemblyFem {
+    /// A model with `per_segment` elements in each segment; `guide_stiffness_ratio`
+    /// `None` for a rigid guide.
+    pub fn new(assembly: Assembly, guide_stiffness_ratio: Option<f64>, per_segment: usize) -> Self {
+        Self {
+            assembly,
+            guide_stiffness_ratio,
+            elements: [per_segment.max(1); 3],
+        }
+    }
+
+    /// Build the frame: node 0 clamped at x = 0; the bimorph, guide and wire along x.
+    /// Returns the frame, the deflector node, the spool node and the bimorph elements.
+    pub fn frame(&self) -> (Frame, usize, usize, std::ops::Range<usize>) {
+        let a = &self.assembly;
+        // The loads are transverse and the segments collinear, so the axial stiffness is
+        // uncoupled from the answer; EA = 1200 EI / L^2 (a section a tenth of the segment
+        // length deep) only keeps the axial degrees of freedom determinate.
+        let ei_g = self.guide_stiffness_ratio.map(|r| r * a.wire_stiffness);
+        let mut nodes = vec![[0.0, 0.0]];
+        let mut elements = Vec::new();
+        let mut rigid_links = Vec::new();
+        let mut x = 0.0;
+        let mut segment = |len: f64, ei: f64, n: usize, nodes: &mut Vec<[f64; 2]>, x: &mut f64| {
+            if len > 0.0 {
+                let ea = 1200.0 * ei / (len * len);
+                for k in 1..=n {
+                    nodes.push([*x + len * k as f64 / n as f64, 0.0]);
+                    let j = nodes.len() - 1;
+                    elements.push(Element {
+                        i: j - 1,
+                        j,
+                        ea,
+                        ei,
+                    });
+                }
+                *x += len;
+            }
+            nodes.len() - 1
+        };
+        let tip = segment(
+            a.bimorph_length,
+            a.bimorph_stiffness,
+            self.elements[0],
+            &mut nodes,
+            &mut x,
+        );
+        let deflector = match ei_g {
+            Some(ei) => segment(a.guide_length, ei, self.elements[1], &mut nodes, &mut x),
+            None if a.guide_length > 0.0 => {
+                x += a.guide_length;
+                nodes.push([x, 0.0]);
+                rigid_links.push((tip, nodes.len() - 1));
+                nodes.len() - 1
+            }
+            None => tip,
+        };
+        let spool = segment(
+            a.wire_length,
+            a.wire_stiffness,
+            self.elements[2],
+            &mut nodes,
+            &mut x,
+        );
+        (
+            Frame {
+                nodes,
+                elements,
+                clamped: vec![0],
+                rigid_links,
+            },
+            deflector,
+            spool,
+            0..self.elements[0],
+        )
+    }
+
+    /// Solve the three load cases (1 V of piezo curvature, 1 N at the deflector, 1 N at
+    /// the spool, both opposing the bimorph) and read the six compliances.
+    pub fn solve(&self) -> Result<FemResult, BeamError> {
+        let (frame, deflector, spool, bimorph) = self.frame();
+        let kappa = self.assembly.curvature_per_volt;
+        let piezo = LoadCase {
+            nodal: vec![],
+            curvature: bimorph.map(|e| (e, kappa)).collect(),
+        };
+        let at = |node| LoadCase {
+            nodal: vec![NodalLoad {
+                node,
+                fy: -1.0,
+                ..Default::default()
+            }],
+            curvature: vec![],
+        };
+        let sol = frame.solve(&[piezo, at(deflector), at(spool)])?;
+        let v = |case: usize, node: usize| sol[case].nodes[node][1];
+        Ok(FemResult {
+            compliances: Compliances {
+                k1: v(0, deflector),
+                n1: v(0, spool),
+                k2: -v(1, deflector),
+                n2: -v(1, spool),
+                k3: -v(2, deflector),
+                n3: -v(2, spool),
+            },
+            elements: frame.elements.len(),
+        })
+    }
+
+    /// Mesh-convergence study: double the elements of every segment until the largest
+    /// relative change of a compliance is below `tolerance` (at most `max_levels`).
+    pub fn convergence(&self, tolerance: f64, max_levels: usize) -> Result<Convergence, BeamError> {
+        let mut model = self.clone();
+        let mut levels = vec![model.solve()?];
+        let mut last_change = f64::INFINITY;
+        for _ in 1..max_levels.max(2) {
+            model.elements = model.elements.map(|n| 2 * n);
+            let r = model.solve()?;
+            let prev = levels
+                .last()
+                .map(|l| l.compliances)
+                .unwrap_or(r.compliances);
+            last_change = max_relative_change(&prev, &r.compliances);
+            levels.push(r);
+            if last_change < tolerance {
+                break;
+            }
+        }
+        Ok(Convergence {
+            converged: last_change < tolerance,
+            last_change,
+            levels,
+        })
+    }
+}
+
+/// Largest relative difference between two sets of compliances.
+pub fn max_relative_change(a: &Compliances, b: &Compliances) -> f64 {
+    let pa = [a.k1, a.k2, a.k3, a.n1, a.n2, a.n3];
+    let pb = [b.k1, b.k2, b.k3, b.n1, b.n2, b.n3];
+    pa.iter()
+        .zip(pb.iter())
+        .map(|(x, y)| ((x - y) / x.abs().max(y.abs()).max(f64::MIN_POSITIVE)).abs())
+        .fold(0.0, f64::max)
+}

@@ -1,0 +1,50 @@
+//! `phsv params`: the resolved parameter set and its derived quantities.
+
+use crate::common::{Common, print_json};
+use anyhow::Result;
+use phsv_beam::Derived;
+
+/// Arguments of `phsv params`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub common: Common,
+}
+
+/// Run the command.
+pub fn run(a: &Args) -> Result<()> {
+    let p = a.common.params()?;
+    let d = Derived::of(&p);
+    if a.common.json {
+        return print_json(&serde_json::json!({
+            "source": a.common.source_name(),
+            "parameters": p,
+            "derived": d,
+        }));
+    }
+    println!("# parameters: {}", a.common.source_name());
+    print!("{}", toml::to_string_pretty(&p)?);
+    println!();
+    println!("# derived");
+    println!(
+        "I_b   = {:.4e} m^4   (Eq 5, 2 b h^3 / 3)",
+        d.bimorph_second_moment
+    );
+    println!(
+        "x0    = {:.4e} m     (Eq 68, (J_w - S_w)/2)",
+        d.initial_width
+    );
+    println!("L_r   = {:.4}        (Eq 146, L_b / L_f)", d.length_ratio);
+    println!(
+        "k_r   = {:.4}        (Eq 147, E_b I_b / E_f I_f)",
+        d.stiffness_ratio
+    );
+    println!("L_dr  = {:.4}        (Eq 148, L_d / L_f)", d.guide_ratio);
+    println!("M(30 V) = {:.4} N mm (Eq 4)", d.piezo_moment_30v * 1e3);
+    println!(
+        "free bimorph tip deflection at 30 V = {:.4} mm (Eq 13)",
+        d.free_tip_deflection_30v * 1e3
+    );
+    println!("K_ff  = {:.1} N/m at P_s (Eq 62)", d.flow_force_stiffness);
+    Ok(())
+}

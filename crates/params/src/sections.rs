@@ -1,0 +1,341 @@
+//! The sections of a valve parameter file. SI units everywhere; each field cites its
+//! thesis source. Derived quantities are methods, never keys.
+
+use serde::{Deserialize, Serialize};
+
+/// The whole valve: one struct a reader can take in at a glance.
+///
+/// `Default` is the `mark1` preset. Build it with [`crate::load`], which validates it; a
+/// value built by hand should go through [`ValveParams::validate`] before use.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValveParams {
+    /// Piezoelectric multilayer bimorph (Table 3-1).
+    pub bimorph: Bimorph,
+    /// Deflector and its guide (Tables 3-1, 3-6).
+    pub deflector: Deflector,
+    /// Feedback wire from the deflector to the spool (Table 3-1).
+    pub feedback_wire: FeedbackWire,
+    /// Deflector-jet first stage: jet, slot, receivers, control volumes (Table 3-6).
+    pub first_stage: FirstStage,
+    /// Second-stage spool (Table 3-6, Eq 76-77).
+    pub spool: Spool,
+    /// Hydraulic fluid (Table 3-6).
+    pub fluid: Fluid,
+    /// Operating pressures.
+    pub operating: Operating,
+    /// Bimorph drive amplifier (section 3.5).
+    pub drive: Drive,
+    /// Deflector flow-force model (Eq 61-62 or a CFD table).
+    pub flow_force: FlowForce,
+    /// Bimorph hysteresis model (Eq 64).
+    pub hysteresis: Hysteresis,
+    /// Settings of the finite-element cross-check (section 3.3).
+    #[serde(default)]
+    pub fem: Fem,
+    /// Settings of the time integration of the nonlinear model.
+    #[serde(default)]
+    pub solver: Solver,
+}
+
+/// Piezoelectric multilayer bimorph, modelled as a conventional bimorph of two active
+/// segments (section 3.2.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bimorph {
+    /// `d31`: piezoelectric strain constant, m/V (= C/N). Table 3-1.
+    pub d31: f64,
+    /// `n_l`: number of layers in one segment (a whole number). Table 3-1.
+    pub layers_per_segment: f64,
+    /// `h`: thickness of one segment, m. Table 3-1.
+    pub segment_thickness: f64,
+    /// `b`: width, m (PL127.10: 9.6 mm, from I_b of Table 3-1).
+    pub width: f64,
+    /// `E_b`: Young's modulus, Pa. Table 3-1.
+    pub youngs_modulus: f64,
+    /// `L_b`: free (cantilevered) length, m. Table 3-1; Mark-2: 20 mm (section 5.4).
+    pub free_length: f64,
+}
+
+impl Bimorph {
+    /// `I_b = b (2h)^3 / 12 = 2 b h^3 / 3` (Eq 5), m^4.
+    pub fn second_moment(&self) -> f64 {
+        2.0 * self.width * self.segment_thickness.powi(3) / 3.0
+    }
+    /// Flexural stiffness `E_b I_b`, N m^2.
+    pub fn flexural_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.second_moment()
+    }
+    /// Free curvature per volt `1/(R V) = 3 d31 n_l / (2 h^2)` (Eqs 6, 12), 1/(m V).
+    pub fn curvature_per_volt(&self) -> f64 {
+        1.5 * self.d31 * self.layers_per_segment / self.segment_thickness.powi(2)
+    }
+}
+
+/// Deflector: the moving element of the first stage at the end of its guide.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Deflector {
+    /// `L_d`: length of the (stiff) deflector guide beyond the bimorph tip, m. Table 3-1
+    /// prints 6 mm; the dynamic results need 0.7 L_f (section 5.4).
+    pub guide_length: f64,
+    /// `m_d`: effective mass at the deflector, kg. Table 3-6.
+    pub mass: f64,
+    /// `c_d`: deflector damping, N s/m. Table 3-6 (printed without unit).
+    pub damping: f64,
+}
+
+/// Feedback wire from the deflector to the spool.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeedbackWire {
+    /// `L_f`: wire length, m. Table 3-1.
+    pub length: f64,
+    /// `E_f`: Young's modulus, Pa. Table 3-1.
+    pub youngs_modulus: f64,
+    /// `I_f`: second moment of area, m^4. Table 3-1.
+    pub second_moment: f64,
+}
+
+impl FeedbackWire {
+    /// Flexural stiffness `E_f I_f`, N m^2.
+    pub fn flexural_stiffness(&self) -> f64 {
+        self.youngs_modulus * self.second_moment
+    }
+}
+
+/// Deflector-jet first stage (Fig 2.31, Fig 3.15, Eqs 67-75).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FirstStage {
+    /// `c_df`: discharge coefficient of the first-stage orifices. Table 3-6.
+    pub discharge_coefficient: f64,
+    /// `d`: port depth (orifice height), m. Table 3-6.
+    pub port_depth: f64,
+    /// `J_w`: jet width, m. Table 3-6.
+    pub jet_width: f64,
+    /// `S_w`: deflector slot width, m. Table 3-6.
+    pub slot_width: f64,
+    /// `R_w`: effective control (receiver) port width, m. Table 3-6.
+    pub receiver_width: f64,
+    /// `V_pa`: volume of control port a, m^3. Table 3-6.
+    pub volume_a: f64,
+    /// `V_pb`: volume of control port b, m^3. Table 3-6.
+    pub volume_b: f64,
+}
+
+impl FirstStage {
+    /// `x0 = (J_w - S_w) / 2` (Eq 68): initial inlet flow width, m.
+    pub fn initial_width(&self) -> f64 {
+        0.5 * (self.jet_width - self.slot_width)
+    }
+}
+
+/// Second-stage spool (Eqs 76-77).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spool {
+    /// `A_s`: spool cross-sectional area, m^2. Table 3-6.
+    pub area: f64,
+    /// `m_s`: spool mass, kg. Table 3-6.
+    pub mass: f64,
+    /// `c_s`: spool damping, N s/m. Table 3-6 (printed without unit).
+    pub damping: f64,
+    /// `c_sf`: spool flow-port discharge coefficient. Table 3-6.
+    pub port_discharge_coefficient: f64,
+    /// `S_fw`: spool flow-port width, m. Table 3-6.
+    pub port_width: f64,
+    /// `phi`: jet angle at the spool port, degrees (Table 3-6's "cos phi = 69").
+    pub jet_angle_deg: f64,
+}
+
+/// Hydraulic fluid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fluid {
+    /// `rho`: density, kg/m^3. Table 3-6.
+    pub density: f64,
+    /// `beta_f`: bulk modulus, Pa. Table 3-6.
+    pub bulk_modulus: f64,
+}
+
+/// Operating pressures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Operating {
+    /// `P_s`: supply pressure, Pa.
+    pub supply_pressure: f64,
+    /// `P_r`: return pressure, Pa. Table 3-6.
+    pub return_pressure: f64,
+}
+
+/// Bimorph drive amplifier.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// Pure time delay of the amplifier, s (2 ms, section 3.5).
+    pub delay: f64,
+}
+
+/// Which deflector flow-force law the valve uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FlowForceModel {
+    /// `F_f = K_ff x_d`, `K_ff = c P_s` (Eqs 61-62).
+    Linear,
+    /// `F_f(x_d, P_s)` interpolated from a table (e.g. exported from CFD).
+    Table,
+}
+
+/// Interpolation between table nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Interpolation {
+    /// Bilinear in (x_d, P_s).
+    Bilinear,
+    /// Monotone piecewise cubic (Fritsch–Carlson) along x_d, linear along P_s.
+    #[default]
+    MonotoneCubic,
+}
+
+/// What a table does outside its grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Extrapolation {
+    /// Refuse the query with an error naming the axis, the value and the range.
+    #[default]
+    Error,
+    /// Hold the value at the nearest edge.
+    Clamp,
+    /// Continue the edge interval's straight line.
+    Linear,
+}
+
+/// Deflector flow-force model (section 3.4.1.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowForce {
+    /// `linear` or `table`.
+    pub model: FlowForceModel,
+    /// `c` in `K_ff = c P_s` with P_s in bar, N/m per bar (10.5, Eq 62).
+    pub stiffness_per_bar: f64,
+    /// Path of the force table (CSV or HDF5) when `model = "table"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub table: Option<String>,
+    /// Interpolation of the table.
+    #[serde(default)]
+    pub interpolation: Interpolation,
+    /// Extrapolation policy of the table.
+    #[serde(default)]
+    pub extrapolation: Extrapolation,
+}
+
+/// Which hysteresis model the bimorph has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HysteresisModel {
+    /// No hysteresis (linear bimorph).
+    None,
+    /// Bouc–Wen, Eq 64, entering the deflector as `-n / k2` (Eq 66).
+    BoucWen,
+}
+
+/// Bimorph hysteresis (section 3.4.1.2). Table 3-5 of the thesis is empty: the values
+/// come from `phsv fit`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Hysteresis {
+    /// `none` or `bouc-wen`.
+    pub model: HysteresisModel,
+    /// `alpha` of Eq 64 (dimensionless).
+    #[serde(default)]
+    pub alpha: f64,
+    /// `beta` of Eq 64, 1/V.
+    #[serde(default)]
+    pub beta: f64,
+    /// `gamma` of Eq 64, 1/V.
+    #[serde(default)]
+    pub gamma: f64,
+    /// `d_v`: displacement per volt of Eq 64, m/V. Unset: the free deflector
+    /// displacement per volt `k1` (section 3.4.1.2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_v: Option<f64>,
+}
+
+/// Finite-element cross-check settings (section 3.3).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fem {
+    /// Model the deflector guide as a rigid link (the idealisation of Eqs 25-28).
+    pub rigid_guide: bool,
+    /// Flexural stiffness of the deflector guide over `E_f I_f`, used when
+    /// `rigid_guide = false` ("significantly stiffer", section 3.2.2).
+    pub guide_stiffness_ratio: f64,
+    /// Elements per segment of the starting mesh.
+    pub elements_per_segment: f64,
+    /// Relative change between two refinements that ends the convergence study.
+    pub tolerance: f64,
+}
+
+impl Default for Fem {
+    fn default() -> Self {
+        Self {
+            rigid_guide: true,
+            guide_stiffness_ratio: 1e4,
+            elements_per_segment: 4.0,
+            tolerance: 1e-9,
+        }
+    }
+}
+
+/// Time-integration settings of the nonlinear valve model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    /// Relative tolerance of the stiff integrator.
+    pub rtol: f64,
+    /// Absolute tolerance on displacements, m (velocities, pressures scale from it).
+    pub atol_displacement: f64,
+    /// Pressure difference below which an orifice flow is laminar-like (the signed
+    /// square root is replaced by a C1 cubic), Pa.
+    pub laminar_pressure: f64,
+    /// Half-width of the C1 rounding of the orifice-width clip at zero, m.
+    pub width_smoothing: f64,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-6,
+            atol_displacement: 1e-11,
+            laminar_pressure: 1e3,
+            width_smoothing: 1e-7,
+        }
+    }
+}
+
+impl Fem {
+    /// The guide stiffness ratio for the frame model: `None` when rigid.
+    pub fn guide_ratio(&self) -> Option<f64> {
+        (!self.rigid_guide).then_some(self.guide_stiffness_ratio)
+    }
+}
+
+impl ValveParams {
+    /// `L_r = L_b / L_f` (Eq 146).
+    pub fn length_ratio(&self) -> f64 {
+        self.bimorph.free_length / self.feedback_wire.length
+    }
+    /// `k_r = E_b I_b / (E_f I_f)` (Eq 147).
+    pub fn stiffness_ratio(&self) -> f64 {
+        self.bimorph.flexural_stiffness() / self.feedback_wire.flexural_stiffness()
+    }
+    /// `L_dr = L_d / L_f` (Eq 148).
+    pub fn guide_ratio(&self) -> f64 {
+        self.deflector.guide_length / self.feedback_wire.length
+    }
+    /// `K_ff` at the operating supply pressure of the linear law, N/m (Eq 62).
+    pub fn linear_flow_force_stiffness(&self) -> f64 {
+        self.flow_force.stiffness_per_bar * self.operating.supply_pressure / crate::BAR
+    }
+}

@@ -1,0 +1,305 @@
+//! Validation of a parameter set, done once at construction: every field finite and in
+//! its physical range, then the rules between fields.
+
+use crate::{BAR, FlowForceModel, HysteresisModel, ParamError, ValveParams};
+
+/// The range a field must lie in.
+#[derive(Clone, Copy)]
+enum Range {
+    /// `>= 0`.
+    NonNegative,
+    /// `lo < v <= hi`.
+    OpenClosed(f64, f64),
+    /// `lo <= v <= hi`.
+    Closed(f64, f64),
+}
+
+fn check(key: &str, value: f64, range: Range, unit: &str) -> Result<(), ParamError> {
+    let (ok, allowed) = match range {
+        Range::NonNegative => (value >= 0.0, ">= 0".to_string()),
+        Range::OpenClosed(lo, hi) => (value > lo && value <= hi, format!("> {lo} and <= {hi}")),
+        Range::Closed(lo, hi) => (value >= lo && value <= hi, format!(">= {lo} and <= {hi}")),
+    };
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ParamError::OutOfRange {
+            key: key.to_string(),
+            value,
+            allowed: format!("must be finite and {allowed} ({unit})"),
+        })
+    }
+}
+
+fn rule(key: &str, value: f64, ok: bool, rule: String) -> Result<(), ParamError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ParamError::CrossField {
+            key: key.to_string(),
+            value,
+            rule,
+        })
+    }
+}
+
+impl ValveParams {
+    /// Check every field and every cross-field rule; the first violation is returned.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        use Range::*;
+        let b = &self.bimorph;
+        check("bimorph.d31", b.d31, OpenClosed(0.0, 1e-6), "m/V")?;
+        check(
+            "bimorph.layers_per_segment",
+            b.layers_per_segment,
+            Closed(1.0, 1e4),
+            "count",
+        )?;
+        if b.layers_per_segment.fract() != 0.0 {
+            return Err(ParamError::OutOfRange {
+                key: "bimorph.layers_per_segment".into(),
+                value: b.layers_per_segment,
+                allowed: "must be a whole number of layers".into(),
+            });
+        }
+        check(
+            "bimorph.segment_thickness",
+            b.segment_thickness,
+            OpenClosed(0.0, 0.1),
+            "m",
+        )?;
+        check("bimorph.width", b.width, OpenClosed(0.0, 1.0), "m")?;
+        check(
+            "bimorph.youngs_modulus",
+            b.youngs_modulus,
+            OpenClosed(0.0, 1e13),
+            "Pa",
+        )?;
+        check(
+            "bimorph.free_length",
+            b.free_length,
+            OpenClosed(0.0, 10.0),
+            "m",
+        )?;
+
+        let d = &self.deflector;
+        check(
+            "deflector.guide_length",
+            d.guide_length,
+            Closed(0.0, 10.0),
+            "m",
+        )?;
+        check("deflector.mass", d.mass, OpenClosed(0.0, 1e3), "kg")?;
+        check("deflector.damping", d.damping, NonNegative, "N s/m")?;
+
+        let w = &self.feedback_wire;
+        check("feedback_wire.length", w.length, OpenClosed(0.0, 10.0), "m")?;
+        check(
+            "feedback_wire.youngs_modulus",
+            w.youngs_modulus,
+            OpenClosed(0.0, 1e13),
+            "Pa",
+        )?;
+        check(
+            "feedback_wire.second_moment",
+            w.second_moment,
+            OpenClosed(0.0, 1.0),
+            "m^4",
+        )?;
+
+        let f = &self.first_stage;
+        check(
+            "first_stage.discharge_coefficient",
+            f.discharge_coefficient,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+        check(
+            "first_stage.port_depth",
+            f.port_depth,
+            OpenClosed(0.0, 1.0),
+            "m",
+        )?;
+        check(
+            "first_stage.jet_width",
+            f.jet_width,
+            OpenClosed(0.0, 1.0),
+            "m",
+        )?;
+        check(
+            "first_stage.slot_width",
+            f.slot_width,
+            OpenClosed(0.0, 1.0),
+            "m",
+        )?;
+        check(
+            "first_stage.receiver_width",
+            f.receiver_width,
+            OpenClosed(0.0, 1.0),
+            "m",
+        )?;
+        check(
+            "first_stage.volume_a",
+            f.volume_a,
+            OpenClosed(0.0, 1.0),
+            "m^3",
+        )?;
+        check(
+            "first_stage.volume_b",
+            f.volume_b,
+            OpenClosed(0.0, 1.0),
+            "m^3",
+        )?;
+
+        let s = &self.spool;
+        check("spool.area", s.area, OpenClosed(0.0, 1.0), "m^2")?;
+        check("spool.mass", s.mass, OpenClosed(0.0, 1e3), "kg")?;
+        check("spool.damping", s.damping, NonNegative, "N s/m")?;
+        check(
+            "spool.port_discharge_coefficient",
+            s.port_discharge_coefficient,
+            Closed(0.0, 1.0),
+            "-",
+        )?;
+        check("spool.port_width", s.port_width, NonNegative, "m")?;
+        check(
+            "spool.jet_angle_deg",
+            s.jet_angle_deg,
+            Closed(0.0, 90.0),
+            "degrees",
+        )?;
+
+        check(
+            "fluid.density",
+            self.fluid.density,
+            OpenClosed(0.0, 1e5),
+            "kg/m^3",
+        )?;
+        check(
+            "fluid.bulk_modulus",
+            self.fluid.bulk_modulus,
+            OpenClosed(0.0, 1e12),
+            "Pa",
+        )?;
+
+        let o = &self.operating;
+        check(
+            "operating.supply_pressure",
+            o.supply_pressure,
+            OpenClosed(0.0, 1e9),
+            "Pa",
+        )?;
+        check(
+            "operating.return_pressure",
+            o.return_pressure,
+            Closed(0.0, 1e9),
+            "Pa",
+        )?;
+        check("drive.delay", self.drive.delay, Closed(0.0, 1.0), "s")?;
+
+        check(
+            "flow_force.stiffness_per_bar",
+            self.flow_force.stiffness_per_bar,
+            NonNegative,
+            "N/m per bar",
+        )?;
+        if self.flow_force.model == FlowForceModel::Table && self.flow_force.table.is_none() {
+            return Err(ParamError::BadValue {
+                key: "flow_force.table".into(),
+                message:
+                    "flow_force.model = \"table\" needs flow_force.table = \"path\" (CSV or HDF5)"
+                        .into(),
+            });
+        }
+
+        let h = &self.hysteresis;
+        if h.model == HysteresisModel::BoucWen {
+            check("hysteresis.alpha", h.alpha, NonNegative, "-")?;
+            check("hysteresis.beta", h.beta, Range::Closed(-1e6, 1e6), "1/V")?;
+            check("hysteresis.gamma", h.gamma, Range::Closed(-1e6, 1e6), "1/V")?;
+            rule(
+                "hysteresis.beta",
+                h.beta,
+                h.beta + h.gamma >= 0.0,
+                format!(
+                    "beta + gamma must be >= 0 for a bounded Bouc-Wen loop (gamma = {})",
+                    h.gamma
+                ),
+            )?;
+        }
+        if let Some(dv) = h.d_v {
+            check("hysteresis.d_v", dv, OpenClosed(0.0, 1.0), "m/V")?;
+        }
+
+        check(
+            "fem.guide_stiffness_ratio",
+            self.fem.guide_stiffness_ratio,
+            Closed(1e-6, 1e12),
+            "-",
+        )?;
+        check(
+            "fem.elements_per_segment",
+            self.fem.elements_per_segment,
+            Closed(1.0, 1e5),
+            "count",
+        )?;
+        check(
+            "fem.tolerance",
+            self.fem.tolerance,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+
+        let sv = &self.solver;
+        check("solver.rtol", sv.rtol, OpenClosed(1e-14, 1e-1), "-")?;
+        check(
+            "solver.atol_displacement",
+            sv.atol_displacement,
+            OpenClosed(0.0, 1e-3),
+            "m",
+        )?;
+        check(
+            "solver.laminar_pressure",
+            sv.laminar_pressure,
+            OpenClosed(0.0, 1e7),
+            "Pa",
+        )?;
+        check(
+            "solver.width_smoothing",
+            sv.width_smoothing,
+            OpenClosed(0.0, 1e-3),
+            "m",
+        )?;
+
+        // Cross-field rules.
+        rule(
+            "first_stage.slot_width",
+            f.slot_width,
+            f.slot_width < f.jet_width,
+            format!(
+                "slot width must be < jet width ({} m) so that x0 = (J_w - S_w)/2 > 0 (Eq 68)",
+                f.jet_width
+            ),
+        )?;
+        rule(
+            "first_stage.receiver_width",
+            f.receiver_width,
+            f.receiver_width > f.initial_width(),
+            format!(
+                "receiver width must be > x0 = {} m so that the return orifice is open at null (Eq 69)",
+                f.initial_width()
+            ),
+        )?;
+        rule(
+            "operating.return_pressure",
+            o.return_pressure,
+            o.return_pressure < o.supply_pressure,
+            format!(
+                "return pressure must be < supply pressure ({} Pa = {} bar)",
+                o.supply_pressure,
+                o.supply_pressure / BAR
+            ),
+        )?;
+        Ok(())
+    }
+}
