@@ -1,1 +1,18 @@
-//! Filled by its own issue.
+//! # phsv-jet — the deflector-jet first stage
+//!
+//! * [`FlowForce`]: the deflector flow force `F_f(x_d, P_s)` and its slope, either the
+//!   linear law of the thesis (`F_f = K_ff x_d`, `K_ff = c P_s`, Eqs 61–62) or a table
+//!   over deflector displacement × supply pressure (e.g. exported from a CFD code),
+//!   chosen by `flow_force.model` in the parameter file.
+//! * [`table`]: rectangular-grid tables with bilinear or monotone-cubic interpolation and
+//!   an explicit extrapolation policy.
+#![deny(clippy::float_cmp)]
+#![warn(missing_docs)]
+
+mod error;
+mod force;
+pub mod table;
+
+pub use error::JetError;
+pub use force::FlowForce;
+pub use table::Table2;

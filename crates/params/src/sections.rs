@@ -288,10 +288,29 @@ impl Default for Fem {
     }
 }
 
+/// Which implicit integrator of diffsol runs the nonlinear model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverMethod {
+    /// ESDIRK3(4), L-stable: the default. The valve has a lightly damped spool/pressure
+    /// mode (about 5 kHz, damping ratio 0.06) whose eigenvalues lie outside the stability
+    /// wedge of BDF orders 3-5, which then crawls (THESIS-NOTES: "explicit or low-order
+    /// integrators crawl there").
+    #[default]
+    Esdirk34,
+    /// TR-BDF2, L-stable, second order.
+    TrBdf2,
+    /// Variable-order BDF (NDF), orders 1-5.
+    Bdf,
+}
+
 /// Time-integration settings of the nonlinear valve model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Solver {
+    /// Integrator: `esdirk34` (default), `tr-bdf2` or `bdf`.
+    #[serde(default)]
+    pub method: SolverMethod,
     /// Relative tolerance of the stiff integrator.
     pub rtol: f64,
     /// Absolute tolerance on displacements, m (velocities, pressures scale from it).
@@ -306,10 +325,11 @@ pub struct Solver {
 impl Default for Solver {
     fn default() -> Self {
         Self {
-            rtol: 1e-6,
-            atol_displacement: 1e-11,
+            method: SolverMethod::Esdirk34,
+            rtol: 3e-5,
+            atol_displacement: 1e-10,
             laminar_pressure: 1e3,
-            width_smoothing: 1e-7,
+            width_smoothing: 1e-6,
         }
     }
 }
