@@ -15,8 +15,12 @@
 
 use crate::{Assembly, BeamError, Compliances};
 use faer::Mat;
-use faer::linalg::solvers::Solve;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{
+    LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMat, Triplet};
+use faer::{Conj, Par, Side};
 use serde::Serialize;
 
 /// One frame element between two nodes.
@@ -103,6 +107,9 @@ fn element_stiffness(len: f64, c: f64, s: f64, ea: f64, ei: f64) -> [[f64; 6]; 6
             4.0 * b * l * l,
         ],
     ];
+    if s == 0.0 && c == 1.0 {
+        return kl;
+    }
     // T: global -> local, block diagonal [[c, s, 0], [-s, c, 0], [0, 0, 1]].
     let mut t = [[0.0; 6]; 6];
     for blk in 0..2 {
@@ -129,9 +136,99 @@ fn element_stiffness(len: f64, c: f64, s: f64, ea: f64, ei: f64) -> [[f64; 6]; 6
     k
 }
 
+/// Sparse Cholesky factor of the (scaled) stiffness matrix.
+struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+}
+
+impl Factor {
+    fn new(k: &SparseColMat<usize, f64>, natural_order: bool) -> Result<Self, BeamError> {
+        let n = k.nrows();
+        let fail = |message: String| BeamError::NotPositiveDefinite {
+            message,
+            equations: n,
+        };
+        // Banded chains are eliminated from the far end towards the support: the Schur
+        // complements then grow (no cancellation), whereas eliminating outward from the
+        // clamp leaves the tip stiffness as a difference of much larger numbers.
+        let fwd: Vec<usize> = (0..n).rev().collect();
+        let inv = fwd.clone();
+        let ordering = if natural_order {
+            SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(&fwd, &inv, n))
+        } else {
+            SymmetricOrdering::Amd
+        };
+        let symbolic =
+            factorize_symbolic_cholesky(k.symbolic(), Side::Upper, ordering, Default::default())
+                .map_err(|e| fail(format!("{e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = Par::Seq;
+        let mut buf = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| fail(format!("{e:?}")))?;
+        symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut values,
+                k.as_ref(),
+                Side::Upper,
+                Default::default(),
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .map_err(|e| fail(format!("{e:?}")))?;
+        Ok(Self { symbolic, values })
+    }
+
+    fn solve(&self, mut rhs: faer::MatMut<'_, f64>) {
+        let par = Par::Seq;
+        let mut buf = MemBuffer::new(
+            self.symbolic
+                .solve_in_place_scratch::<f64>(rhs.ncols(), par),
+        );
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut buf),
+        );
+    }
+}
+
 /// Each global DOF as a combination of equations: `[(equation, coefficient)]`; empty
 /// when clamped. Slave DOFs of rigid links are combinations of their master's.
-type DofMap = Vec<Vec<(usize, f64)>>;
+type DofMap = Vec<Combo>;
+
+/// A degree of freedom as at most two weighted equations (a slave translation is its
+/// master's translation plus the master's rotation times a lever arm).
+#[derive(Debug, Clone, Copy, Default)]
+struct Combo {
+    len: usize,
+    terms: [(usize, f64); 2],
+}
+
+impl Combo {
+    fn one(e: usize) -> Self {
+        Self {
+            len: 1,
+            terms: [(e, 1.0), (0, 0.0)],
+        }
+    }
+    fn as_slice(&self) -> &[(usize, f64)] {
+        &self.terms[..self.len]
+    }
+    /// `a + c * b` for single-term (or empty) `a`, `b`.
+    fn plus(a: Combo, b: Combo, c: f64) -> Self {
+        let mut out = a;
+        for &(e, w) in b.as_slice() {
+            out.terms[out.len] = (e, w * c);
+            out.len += 1;
+        }
+        out
+    }
+}
 
 fn dof_map(frame: &Frame) -> Result<(DofMap, usize), BeamError> {
     let nn = frame.nodes.len();
@@ -160,12 +257,12 @@ fn dof_map(frame: &Frame) -> Result<(DofMap, usize), BeamError> {
             });
         }
     }
-    let mut map: DofMap = vec![Vec::new(); 3 * nn];
+    let mut map: DofMap = vec![Combo::default(); 3 * nn];
     let mut n = 0;
     for node in 0..nn {
         if !fixed[node] && master[node].is_none() {
             for d in 0..3 {
-                map[3 * node + d] = vec![(n, 1.0)];
+                map[3 * node + d] = Combo::one(n);
                 n += 1;
             }
         }
@@ -177,18 +274,9 @@ fn dof_map(frame: &Frame) -> Result<(DofMap, usize), BeamError> {
             }
             let dx = frame.nodes[node][0] - frame.nodes[m][0];
             let dy = frame.nodes[node][1] - frame.nodes[m][1];
-            let (mu, mv, mt) = (
-                map[3 * m].clone(),
-                map[3 * m + 1].clone(),
-                map[3 * m + 2].clone(),
-            );
-            let comb = |a: &[(usize, f64)], b: &[(usize, f64)], cb: f64| {
-                let mut v: Vec<(usize, f64)> = a.to_vec();
-                v.extend(b.iter().map(|&(e, c)| (e, c * cb)));
-                v
-            };
-            map[3 * node] = comb(&mu, &mt, -dy);
-            map[3 * node + 1] = comb(&mv, &mt, dx);
+            let (mu, mv, mt) = (map[3 * m], map[3 * m + 1], map[3 * m + 2]);
+            map[3 * node] = Combo::plus(mu, mt, -dy);
+            map[3 * node + 1] = Combo::plus(mv, mt, dx);
             map[3 * node + 2] = mt;
         }
     }
@@ -247,18 +335,16 @@ impl Frame {
                 message: "every degree of freedom is fixed".into(),
             });
         }
-        let mut triplets: Vec<Triplet<usize, usize, f64>> =
-            Vec::with_capacity(self.elements.len() * 21);
-        let mut geometry = Vec::with_capacity(self.elements.len());
+        // Element stiffnesses in global axes and their equation numbers.
+        let mut elems = Vec::with_capacity(self.elements.len());
+        let mut bandwidth = 0;
         for e in &self.elements {
             let (dx, dy) = (
                 self.nodes[e.j][0] - self.nodes[e.i][0],
                 self.nodes[e.j][1] - self.nodes[e.i][1],
             );
             let len = dx.hypot(dy);
-            let (c, s) = (dx / len, dy / len);
-            geometry.push((c, s));
-            let k = element_stiffness(len, c, s, e.ea, e.ei);
+            let k = element_stiffness(len, dx / len, dy / len, e.ea, e.ei);
             let dofs = [
                 3 * e.i,
                 3 * e.i + 1,
@@ -267,24 +353,77 @@ impl Frame {
                 3 * e.j + 1,
                 3 * e.j + 2,
             ];
-            for (r, &gr) in dofs.iter().enumerate() {
-                for &(er, cr) in &map[gr] {
-                    for (cidx, &gc) in dofs.iter().enumerate() {
-                        for &(ec, cc) in &map[gc] {
-                            if ec <= er {
-                                triplets.push(Triplet::new(er, ec, cr * cc * k[r][cidx]));
+            let eqs = dofs
+                .iter()
+                .flat_map(|&d| map[d].as_slice().iter().map(|t| t.0));
+            let (lo, hi) = eqs.fold((usize::MAX, 0), |(a, b), q| (a.min(q), b.max(q)));
+            if lo <= hi {
+                bandwidth = bandwidth.max(hi - lo);
+            }
+            elems.push((k, dofs));
+        }
+        // Visit every upper-triangle contribution (row <= col) of K.
+        let each = |f: &mut dyn FnMut(usize, usize, f64)| {
+            for (k, dofs) in &elems {
+                for (r, &gr) in dofs.iter().enumerate() {
+                    for &(er, cr) in map[gr].as_slice() {
+                        for (c, &gc) in dofs.iter().enumerate() {
+                            for &(ec, cc) in map[gc].as_slice() {
+                                if er <= ec {
+                                    f(er, ec, cr * cc * k[r][c]);
+                                }
                             }
                         }
                     }
                 }
             }
-        }
+        };
+        // A chain numbered along its length is banded: assemble in band storage (no sort)
+        // and factorise in its own order (no fill outside the band); any other frame goes
+        // through triplets and AMD.
+        let banded = bandwidth <= 32;
+        let (col_ptr, row_idx, mut val) = if banded {
+            let w = bandwidth + 1;
+            let mut band = vec![0.0; n * w];
+            each(&mut |r, c, v| band[c * w + (c - r)] += v);
+            let mut col_ptr = Vec::with_capacity(n + 1);
+            let mut row_idx = Vec::with_capacity(n * w);
+            let mut val = Vec::with_capacity(n * w);
+            col_ptr.push(0);
+            for c in 0..n {
+                for r in c.saturating_sub(bandwidth)..=c {
+                    let v = band[c * w + (c - r)];
+                    if v != 0.0 || r == c {
+                        row_idx.push(r);
+                        val.push(v);
+                    }
+                }
+                col_ptr.push(row_idx.len());
+            }
+            (col_ptr, row_idx, val)
+        } else {
+            let mut triplets: Vec<Triplet<usize, usize, f64>> =
+                Vec::with_capacity(elems.len() * 21);
+            each(&mut |r, c, v| triplets.push(Triplet::new(r, c, v)));
+            let m = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(
+                |e| BeamError::Mesh {
+                    message: format!("assembly failed: {e:?}"),
+                },
+            )?;
+            (
+                m.symbolic().col_ptr().to_vec(),
+                m.symbolic().row_idx().to_vec(),
+                m.val().to_vec(),
+            )
+        };
         // Symmetric Jacobi scaling K~ = S K S, S = diag(K_ii^-1/2): translations and
         // rotations, soft wire and stiff guide all get unit diagonals before Cholesky.
         let mut diag = vec![0.0; n];
-        for t in &triplets {
-            if t.row == t.col {
-                diag[t.row] += t.val;
+        for c in 0..n {
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                if row_idx[p] == c {
+                    diag[c] += val[p];
+                }
             }
         }
         if let Some(k) = diag.iter().position(|d| !(d.is_finite() && *d > 0.0)) {
@@ -294,21 +433,15 @@ impl Frame {
             });
         }
         let scale: Vec<f64> = diag.iter().map(|d| 1.0 / d.sqrt()).collect();
-        for t in triplets.iter_mut() {
-            t.val *= scale[t.row] * scale[t.col];
+        for c in 0..n {
+            for p in col_ptr[c]..col_ptr[c + 1] {
+                val[p] *= scale[row_idx[p]] * scale[c];
+            }
         }
-        let kmat =
-            SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets).map_err(|e| {
-                BeamError::Mesh {
-                    message: format!("assembly failed: {e:?}"),
-                }
-            })?;
-        let llt =
-            kmat.sp_cholesky(faer::Side::Lower)
-                .map_err(|e| BeamError::NotPositiveDefinite {
-                    message: format!("{e:?}"),
-                    equations: n,
-                })?;
+        let symbolic =
+            faer::sparse::SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+        let kmat = SparseColMat::new(symbolic, val);
+        let llt = Factor::new(&kmat, banded)?;
         let mut rhs = Mat::<f64>::zeros(n, cases.len());
         for (col, case) in cases.iter().enumerate() {
             for l in &case.nodal {
@@ -318,7 +451,7 @@ impl Frame {
                     });
                 }
                 for (d, v) in [l.fx, l.fy, l.moment].into_iter().enumerate() {
-                    for &(e, c) in &map[3 * l.node + d] {
+                    for &(e, c) in map[3 * l.node + d].as_slice() {
                         rhs[(e, col)] += c * v;
                     }
                 }
@@ -330,10 +463,10 @@ impl Frame {
                 // Equivalent nodal loads of a free curvature: end moments -EI k, +EI k
                 // (rotations are the same in local and global axes).
                 let m = e.ei * kappa;
-                for &(r, c) in &map[3 * e.i + 2] {
+                for &(r, c) in map[3 * e.i + 2].as_slice() {
                     rhs[(r, col)] -= c * m;
                 }
-                for &(r, c) in &map[3 * e.j + 2] {
+                for &(r, c) in map[3 * e.j + 2].as_slice() {
                     rhs[(r, col)] += c * m;
                 }
             }
@@ -343,24 +476,9 @@ impl Frame {
                 rhs[(r, col)] *= sc;
             }
         }
-        // Solve, then two steps of iterative refinement against the assembled matrix:
-        // a stiff guide beside a soft wire makes K ill-conditioned, and refinement gives
-        // back the digits the factorisation loses.
-        let b = rhs.clone();
-        llt.solve_in_place(rhs.as_mut());
-        for _ in 0..2 {
-            let mut r = b.clone();
-            for t in &triplets {
-                for col in 0..cases.len() {
-                    r[(t.row, col)] -= t.val * rhs[(t.col, col)];
-                    if t.row != t.col {
-                        r[(t.col, col)] -= t.val * rhs[(t.row, col)];
-                    }
-                }
-            }
-            llt.solve_in_place(r.as_mut());
-            rhs += &r;
-        }
+        // Cholesky is backward stable: the residual is at round-off whatever K's condition
+        // number; the forward error grows with it (a stiff guide on short elements).
+        llt.solve(rhs.as_mut());
         for col in 0..cases.len() {
             for (r, sc) in scale.iter().enumerate() {
                 rhs[(r, col)] *= sc;
@@ -372,6 +490,7 @@ impl Frame {
             for (node, d) in nodes.iter_mut().enumerate() {
                 for (k, slot) in d.iter_mut().enumerate() {
                     *slot = map[3 * node + k]
+                        .as_slice()
                         .iter()
                         .map(|&(e, c)| c * rhs[(e, col)])
                         .sum();

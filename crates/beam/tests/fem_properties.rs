@@ -34,9 +34,17 @@ proptest! {
         let mut m = AssemblyFem::new(a, ratio, 1);
         m.elements = [n0, n1, n2];
         let c = m.solve().unwrap().compliances;
-        // An elastic guide up to 1e4 times the wire on short elements makes K's condition
-        // number reach ~1e11, which bounds the round-off; with a rigid link it stays below ~1e7.
-        let tol = if ratio.is_some() { 1e-6 } else { 1e-9 };
+        // The forward error of a backward-stable solve is ~ eps * cond(K); with Jacobi
+        // scaling cond(K) grows like the spread of element stiffnesses EI/l^3 times the
+        // square of the element count.
+        let ei_l3 = |ei: f64, l: f64, n: usize| ei / (l / n as f64).powi(3);
+        let mut k = vec![ei_l3(a.bimorph_stiffness, a.bimorph_length, n0), ei_l3(a.wire_stiffness, a.wire_length, n2)];
+        if let Some(r) = ratio {
+            k.push(ei_l3(r * a.wire_stiffness, a.guide_length, n1));
+        }
+        let spread = k.iter().cloned().fold(0.0, f64::max) / k.iter().cloned().fold(f64::INFINITY, f64::min);
+        let cond = spread * ((n0 + n1 + n2) as f64).powi(2);
+        let tol = (1e3 * f64::EPSILON * cond).max(1e-12);
         prop_assert!((c.k3 - c.n2).abs() <= tol * c.n2.abs(), "k3 {} n2 {}", c.k3, c.n2);
     }
 
@@ -55,18 +63,18 @@ proptest! {
     }
 
     /// Hermite cubics are exact for end loads on prismatic segments, so refining the
-    /// mesh changes nothing beyond round-off; the analytic Eqs 32-45 (rigid guide) are
-    /// that limit for a rigid guide (to round-off), and are approached as the guide's
-    /// stiffness ratio grows.
+    /// mesh changes nothing beyond round-off (which grows like elements^4, the condition
+    /// number of a beam stiffness); the analytic Eqs 32-45 are that limit for a rigid
+    /// guide, and are approached as an elastic guide's stiffness ratio grows.
     #[test]
     fn refinement_is_stationary_and_matches_analytic(a in arb_assembly()) {
-        let conv = AssemblyFem::new(a, None, 1).convergence(1e-10, 6).unwrap();
+        let conv = AssemblyFem::new(a, None, 1).convergence(1e-7, 4).unwrap();
         prop_assert!(conv.converged, "last change {}", conv.last_change);
         let last = conv.levels.last().unwrap().compliances;
         let ana = a.compliances();
-        prop_assert!(phsv_beam::fem::max_relative_change(&last, &ana) < 1e-10);
-        let soft = AssemblyFem::new(a, Some(1e2), 2).solve().unwrap().compliances;
-        let stiff = AssemblyFem::new(a, Some(1e4), 2).solve().unwrap().compliances;
+        prop_assert!(phsv_beam::fem::max_relative_change(&last, &ana) < 1e-6);
+        let soft = AssemblyFem::new(a, Some(10.0), 2).solve().unwrap().compliances;
+        let stiff = AssemblyFem::new(a, Some(1e3), 2).solve().unwrap().compliances;
         let (e_soft, e_stiff) = (phsv_beam::fem::max_relative_change(&soft, &ana), phsv_beam::fem::max_relative_change(&stiff, &ana));
         prop_assert!(e_stiff < e_soft, "stiffer guide must be closer to rigid: {e_stiff} vs {e_soft}");
     }

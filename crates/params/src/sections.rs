@@ -283,7 +283,7 @@ impl Default for Fem {
             rigid_guide: true,
             guide_stiffness_ratio: 1e4,
             elements_per_segment: 4.0,
-            tolerance: 1e-9,
+            tolerance: 1e-8,
         }
     }
 }

@@ -44,18 +44,18 @@ mod tests {
     #[test]
     fn continuous_with_continuous_slope_at_the_joins() {
         let (eps, pt) = (1e-7, 1e3);
-        for (f, x) in [(clip as fn(f64, f64) -> (f64, f64), eps), (ssqrt, pt)] {
+        // (function, band, largest slope)
+        let cases: [(fn(f64, f64) -> (f64, f64), f64, f64); 2] =
+            [(clip, eps, 1.0), (ssqrt, pt, 1.25 / pt.sqrt())];
+        for (f, x, smax) in cases {
             for j in [x, -x] {
                 let h = 1e-9 * x;
                 let (a, da) = f(j - h, x);
                 let (b, db) = f(j + h, x);
+                assert!((a - b).abs() < 1e-6 * smax * x, "value jump at {j}");
                 assert!(
-                    (a - b).abs() < 1e-6 * (a.abs() + b.abs() + x * 1e-3),
-                    "value jump at {j}"
-                );
-                assert!(
-                    (da - db).abs() < 1e-5 * (da.abs() + db.abs() + 1e-12),
-                    "slope jump at {j}"
+                    (da - db).abs() < 1e-6 * smax,
+                    "slope jump at {j}: {da} vs {db}"
                 );
             }
         }
@@ -68,8 +68,8 @@ mod tests {
             let fd = (clip(w + h, e).0 - clip(w - h, e).0) / (2.0 * h);
             assert!((fd - clip(w, e).1).abs() < 1e-5);
         }
-        for &(d, p) in &[(300.0, 1e3), (-700.0, 1e3), (5e6, 1e3), (-2e5, 1e3)] {
-            let h = 1e-4;
+        for &(d, p) in &[(300.0f64, 1e3f64), (-700.0, 1e3), (5e6, 1e3), (-2e5, 1e3)] {
+            let h = 1e-6 * f64::max(d.abs(), p);
             let fd = (ssqrt(d + h, p).0 - ssqrt(d - h, p).0) / (2.0 * h);
             assert!((fd - ssqrt(d, p).1).abs() < 1e-6 * ssqrt(d, p).1.abs());
         }
