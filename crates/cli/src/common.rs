@@ -43,7 +43,16 @@ impl Common {
     /// Load and validate the parameters (before anything is computed).
     pub fn params(&self) -> Result<ValveParams> {
         let refs: Vec<&str> = self.overrides.iter().map(String::as_str).collect();
-        let p = phsv_params::load(&self.source(), &refs)?;
+        let mut p = phsv_params::load(&self.source(), &refs)?;
+        // A relative table path in a parameter file is relative to that file.
+        if let (Some(file), Some(table)) = (&self.file, &p.flow_force.table) {
+            let t = Path::new(table);
+            if t.is_relative() {
+                if let Some(dir) = file.parent() {
+                    p.flow_force.table = Some(dir.join(t).display().to_string());
+                }
+            }
+        }
         Ok(p)
     }
 

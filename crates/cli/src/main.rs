@@ -23,6 +23,18 @@ enum Command {
     Params(cmd::params::Args),
     /// Stiffness constants: analytic (Eqs 32-59) vs finite elements vs the thesis's FEA.
     Stiffness(cmd::stiffness::Args),
+    /// Deflector flow force (linear or table) and flow recovery; convert or generate tables.
+    Jet(cmd::jet::Args),
+    /// Simulate the nonlinear valve (time series to CSV and HDF5, figure).
+    Simulate(cmd::valve::SimulateArgs),
+    /// Step response of the nonlinear valve.
+    Step(cmd::valve::StepArgs),
+    /// Frequency response (Bode) of the nonlinear valve at one or several pressures.
+    Bode(cmd::valve::BodeArgs),
+    /// Hysteresis loop: spool displacement against demand at low frequency.
+    Loop(cmd::valve::LoopArgs),
+    /// Linearised (Eq 130) and reduced (Eq 137) models, compared with the nonlinear one.
+    Linear(cmd::linear::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -30,6 +42,12 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Params(a) => cmd::params::run(&a),
         Command::Stiffness(a) => cmd::stiffness::run(&a),
+        Command::Jet(a) => cmd::jet::run(&a),
+        Command::Simulate(a) => cmd::valve::run_simulate(&a),
+        Command::Step(a) => cmd::valve::run_step(&a),
+        Command::Bode(a) => cmd::valve::run_bode(&a),
+        Command::Loop(a) => cmd::valve::run_loop(&a),
+        Command::Linear(a) => cmd::linear::run(&a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

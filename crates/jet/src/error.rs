@@ -29,6 +29,9 @@ pub enum JetError {
         /// The value.
         value: f64,
     },
+    /// A data file that cannot be read (names the file, line or dataset).
+    #[error(transparent)]
+    Io(#[from] phsv_io::IoError),
     /// A table whose contents are not a valid rectangular grid.
     #[error("{table}: {message}")]
     BadTable {

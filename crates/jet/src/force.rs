@@ -47,3 +47,36 @@ impl FlowForce {
         }
     }
 }
+
+impl FlowForce {
+    /// The flow-force model a parameter set selects: the linear law, or the force table
+    /// of `flow_force.table` (a relative path is taken from `base_dir`).
+    pub fn from_params(p: &ValveParams, base_dir: &std::path::Path) -> Result<Self, JetError> {
+        match p.flow_force.model {
+            phsv_params::FlowForceModel::Linear => Ok(Self::linear(p)),
+            phsv_params::FlowForceModel::Table => {
+                let path = p
+                    .flow_force
+                    .table
+                    .as_deref()
+                    .ok_or_else(|| JetError::BadTable {
+                        table: "flow_force.table".into(),
+                        message: "flow_force.model = \"table\" needs flow_force.table = \"path\""
+                            .into(),
+                    })?;
+                let path = std::path::Path::new(path);
+                let full = if path.is_absolute() {
+                    path.to_path_buf()
+                } else {
+                    base_dir.join(path)
+                };
+                let t = crate::io::read(
+                    &full,
+                    p.flow_force.interpolation,
+                    p.flow_force.extrapolation,
+                )?;
+                Ok(Self::Table(Box::new(t.force)))
+            }
+        }
+    }
+}

@@ -6,13 +6,19 @@
 //!   chosen by `flow_force.model` in the parameter file.
 //! * [`table`]: rectangular-grid tables with bilinear or monotone-cubic interpolation and
 //!   an explicit extrapolation policy.
+//! * [`io`]: jet table files in CSV (long format) and HDF5.
+//! * [`recovery`]: the orifice-model flow recovery (Eqs 67–73) and the generator of the
+//!   synthetic example table.
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
 mod error;
 mod force;
+pub mod io;
+pub mod recovery;
 pub mod table;
 
 pub use error::JetError;
 pub use force::FlowForce;
+pub use io::JetTable;
 pub use table::Table2;
