@@ -107,7 +107,7 @@ fn element_stiffness(len: f64, c: f64, s: f64, ea: f64, ei: f64) -> [[f64; 6]; 6
             4.0 * b * l * l,
         ],
     ];
-    if s == 0.0 && c == 1.0 {
+    if s == 0.0 && c > 0.0 {
         return kl;
     }
     // T: global -> local, block diagonal [[c, s, 0], [-s, c, 0], [0, 0, 1]].

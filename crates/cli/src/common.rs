@@ -47,10 +47,8 @@ impl Common {
         // A relative table path in a parameter file is relative to that file.
         if let (Some(file), Some(table)) = (&self.file, &p.flow_force.table) {
             let t = Path::new(table);
-            if t.is_relative() {
-                if let Some(dir) = file.parent() {
-                    p.flow_force.table = Some(dir.join(t).display().to_string());
-                }
+            if let (true, Some(dir)) = (t.is_relative(), file.parent()) {
+                p.flow_force.table = Some(dir.join(t).display().to_string());
             }
         }
         Ok(p)

@@ -19,6 +19,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The main job: every fidelity level of one valve as an HTML report, HDF5 and JSON.
+    Report(cmd::report::Args),
     /// Print the resolved, validated parameter set with derived quantities.
     Params(cmd::params::Args),
     /// Stiffness constants: analytic (Eqs 32-59) vs finite elements vs the thesis's FEA.
@@ -35,11 +37,18 @@ enum Command {
     Loop(cmd::valve::LoopArgs),
     /// Linearised (Eq 130) and reduced (Eq 137) models, compared with the nonlinear one.
     Linear(cmd::linear::Args),
+    /// Design trade-off of chapter 5: one design, or a (shardable, resumable) grid.
+    Tradeoff(cmd::tradeoff::Args),
+    /// Design search: largest bandwidth at a required stroke, and the Pareto front.
+    Optimize(cmd::tradeoff::OptimizeArgs),
+    /// Merge the shard files of a sharded trade-off grid into one file.
+    Merge(cmd::tradeoff::MergeArgs),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Report(a) => cmd::report::run(&a),
         Command::Params(a) => cmd::params::run(&a),
         Command::Stiffness(a) => cmd::stiffness::run(&a),
         Command::Jet(a) => cmd::jet::run(&a),
@@ -48,6 +57,9 @@ fn main() -> std::process::ExitCode {
         Command::Bode(a) => cmd::valve::run_bode(&a),
         Command::Loop(a) => cmd::valve::run_loop(&a),
         Command::Linear(a) => cmd::linear::run(&a),
+        Command::Tradeoff(a) => cmd::tradeoff::run(&a),
+        Command::Optimize(a) => cmd::tradeoff::run_optimize(&a),
+        Command::Merge(a) => cmd::tradeoff::run_merge(&a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

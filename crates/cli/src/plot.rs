@@ -92,6 +92,21 @@ pub struct Axes {
     pub log_x: bool,
 }
 
+/// A compact tick label: `0.25`, `40`, `1e-5` (no trailing zeros).
+pub fn tick(v: &f64) -> String {
+    let v = *v;
+    let a = v.abs();
+    if a == 0.0 {
+        return "0".into();
+    }
+    if !(1e-3..1e5).contains(&a) {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" { "0".into() } else { s.to_string() }
+}
+
 fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("drawing figure: {e}")
 }
@@ -194,8 +209,8 @@ fn chart_on<DB: DrawingBackend>(
             .x_desc(&axes.x_label)
             .y_desc(&axes.y_label)
             .label_style((FAMILY, 12))
-            .x_label_formatter(&|v| format!("{v:.3}"))
-            .y_label_formatter(&|v| format!("{v:.3}"))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .draw()
             .map_err(err)?;
         draw_series_on(&mut chart, series)
@@ -206,8 +221,8 @@ fn chart_on<DB: DrawingBackend>(
             .x_desc(&axes.x_label)
             .y_desc(&axes.y_label)
             .label_style((FAMILY, 12))
-            .x_label_formatter(&|v| format!("{v:.4}"))
-            .y_label_formatter(&|v| format!("{v:.4}"))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .draw()
             .map_err(err)?;
         draw_series_on(&mut chart, series)
@@ -316,6 +331,9 @@ pub fn grouped_bars(
     Ok(svg)
 }
 
+/// Iso-lines drawn over a heat map: the field, its levels, and the unit of the labels.
+pub type Contours<'a> = (&'a [Vec<f64>], &'a [f64], &'a str);
+
 /// Colour of `t` in [0, 1] on a blue-to-yellow map.
 fn colormap(t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
@@ -346,7 +364,7 @@ pub fn heatmap(
     xs: &[f64],
     ys: &[f64],
     z: &[Vec<f64>],
-    contours: Option<(&[Vec<f64>], &[f64], &str)>,
+    contours: Option<Contours<'_>>,
     markers: &[(f64, f64, String)],
 ) -> Result<String> {
     init_font();
@@ -507,9 +525,4 @@ pub fn marching_squares(
         }
     }
     out
-}
-
-/// Draw on any backend: used to check that a figure renders without error.
-pub fn render_check(svg: &str) -> bool {
-    svg.starts_with("<svg") && svg.contains("</svg>")
 }

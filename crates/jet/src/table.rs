@@ -53,7 +53,7 @@ fn strictly_increasing(name: &str, axis: &str, v: &[f64]) -> Result<(), JetError
     }
     for k in 1..v.len() {
         if v[k] <= v[k - 1] {
-            let what = if v[k] == v[k - 1] {
+            let what = if v[k].to_bits() == v[k - 1].to_bits() {
                 "duplicate"
             } else {
                 "decreasing"

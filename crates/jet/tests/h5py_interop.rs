@@ -7,13 +7,20 @@ use phsv_params::{Extrapolation, Interpolation};
 use std::process::Command;
 
 fn python_has_h5py() -> bool {
-    Command::new("python3").args(["-c", "import h5py"]).output().map(|o| o.status.success()).unwrap_or(false)
+    Command::new("python3")
+        .args(["-c", "import h5py"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
 }
 
 #[test]
 fn h5py_reads_ours_and_we_read_h5pys() {
     if !python_has_h5py() {
-        assert!(std::env::var_os("CI").is_none(), "CI must provide python3 with h5py");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must provide python3 with h5py"
+        );
         eprintln!("h5py not available: interop test not run (set up with `pip install h5py`)");
         return;
     }
@@ -40,14 +47,38 @@ with h5py.File(theirs, "w") as f:
     f["p_s"] = ps; f["p_s"].attrs["units"] = "Pa"
     f["force"] = np.outer(ps, xs) * 1.05e-4; f["force"].attrs["units"] = "N"
 "#;
-    let out = Command::new("python3").arg("-c").arg(script).arg(&ours).arg(&theirs).output().unwrap();
-    assert!(out.status.success(), "h5py failed: {}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new("python3")
+        .arg("-c")
+        .arg(script)
+        .arg(&ours)
+        .arg(&theirs)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "h5py failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let printed = String::from_utf8_lossy(&out.stdout);
-    let v: Vec<f64> = printed.split_whitespace().map(|s| s.trim_start_matches("np.float64(").trim_end_matches(')').parse().unwrap()).collect();
+    let v: Vec<f64> = printed
+        .split_whitespace()
+        .map(|s| {
+            s.trim_start_matches("np.float64(")
+                .trim_end_matches(')')
+                .parse()
+                .unwrap()
+        })
+        .collect();
     assert_eq!(v[0], t.force.x[0]);
     assert_eq!(v[1], t.force.p[1]);
     assert_eq!(v[2], t.force.node(30, 1));
-    let back = parse_hdf5(std::fs::read(&theirs).unwrap(), "theirs.h5", Interpolation::Bilinear, Extrapolation::Error).unwrap();
+    let back = parse_hdf5(
+        std::fs::read(&theirs).unwrap(),
+        "theirs.h5",
+        Interpolation::Bilinear,
+        Extrapolation::Error,
+    )
+    .unwrap();
     assert_eq!(back.force.x.len(), 11);
     let (f, k) = back.force.eval(5e-5, 1.4e7).unwrap();
     assert!((f - 1.05e-4 * 1.4e7 * 5e-5).abs() < 1e-12 && (k - 1.05e-4 * 1.4e7).abs() < 1e-6);

@@ -23,8 +23,20 @@ fn linear_law_eq_62() {
 fn linear_table(interp: Interpolation) -> Table2 {
     let x: Vec<f64> = (0..21).map(|k| -100e-6 + 10e-6 * k as f64).collect();
     let p = vec![70.0 * BAR, 140.0 * BAR, 210.0 * BAR, 280.0 * BAR];
-    let v: Vec<f64> = p.iter().flat_map(|&ps| x.iter().map(move |&xd| 10.5 / BAR * ps * xd)).collect();
-    Table2::new("linear", ["x_d_m", "p_s_pa", "force_n"], x, p, v, interp, Extrapolation::Error).unwrap()
+    let v: Vec<f64> = p
+        .iter()
+        .flat_map(|&ps| x.iter().map(move |&xd| 10.5 / BAR * ps * xd))
+        .collect();
+    Table2::new(
+        "linear",
+        ["x_d_m", "p_s_pa", "force_n"],
+        x,
+        p,
+        v,
+        interp,
+        Extrapolation::Error,
+    )
+    .unwrap()
 }
 
 /// A table generated from the linear law reproduces it to 1e-12 everywhere inside the
@@ -40,8 +52,14 @@ fn table_of_the_linear_law_is_exact() {
                 let ps = 70.0 * BAR + 210.0 * BAR * j as f64 / 13.0;
                 let (a, da) = t.eval(xd, ps).unwrap();
                 let (b, db) = lin.eval(xd, ps).unwrap();
-                assert!((a - b).abs() <= 1e-12 * 0.3 + 1e-12 * b.abs(), "{interp:?} F({xd}, {ps}) = {a} vs {b}");
-                assert!((da - db).abs() <= 1e-9 * db.abs(), "{interp:?} slope {da} vs {db}");
+                assert!(
+                    (a - b).abs() <= 1e-12 * 0.3 + 1e-12 * b.abs(),
+                    "{interp:?} F({xd}, {ps}) = {a} vs {b}"
+                );
+                assert!(
+                    (da - db).abs() <= 1e-9 * db.abs(),
+                    "{interp:?} slope {da} vs {db}"
+                );
             }
         }
     }
@@ -53,7 +71,10 @@ fn table_of_the_linear_law_is_exact() {
 fn extrapolation_policies() {
     let mut t = linear_table(Interpolation::MonotoneCubic);
     let e = t.eval(150e-6, 140.0 * BAR).unwrap_err().to_string();
-    assert!(e.contains("x_d_m") && e.contains("1.5e-4") && e.contains("1e-4"), "{e}");
+    assert!(
+        e.contains("x_d_m") && e.contains("1.5e-4") && e.contains("1e-4"),
+        "{e}"
+    );
     let e = t.eval(0.0, 300.0 * BAR).unwrap_err().to_string();
     assert!(e.contains("p_s_pa"), "{e}");
     t.extrapolation = Extrapolation::Clamp;
@@ -88,7 +109,9 @@ proptest! {
 }
 
 fn csv_err(text: &str) -> String {
-    parse_csv(text, "t.csv", Interpolation::Bilinear, Extrapolation::Error).unwrap_err().to_string()
+    parse_csv(text, "t.csv", Interpolation::Bilinear, Extrapolation::Error)
+        .unwrap_err()
+        .to_string()
 }
 
 const GOOD: &str = "x_d_m,p_s_pa,force_n\n-1e-5,7e6,-1\n1e-5,7e6,1\n-1e-5,1.4e7,-2\n1e-5,1.4e7,2\n";
@@ -98,20 +121,34 @@ fn good_csv_reads_and_round_trips() {
     let t = parse_csv(GOOD, "t.csv", Interpolation::Bilinear, Extrapolation::Error).unwrap();
     assert_eq!(t.force.x, vec![-1e-5, 1e-5]);
     assert!((t.force.eval(0.0, 1.05e7).unwrap().0).abs() < 1e-12);
-    let again = parse_csv(&to_csv(&t), "t2.csv", Interpolation::Bilinear, Extrapolation::Error).unwrap();
+    let again = parse_csv(
+        &to_csv(&t),
+        "t2.csv",
+        Interpolation::Bilinear,
+        Extrapolation::Error,
+    )
+    .unwrap();
     assert_eq!(again.force.values, t.force.values);
 }
 
 #[test]
 fn bad_csv_tables_are_refused() {
     let dup = format!("{GOOD}1e-5,7e6,1\n");
-    assert!(csv_err(&dup).contains("ragged") || csv_err(&dup).contains("duplicate"), "{}", csv_err(&dup));
+    assert!(
+        csv_err(&dup).contains("ragged") || csv_err(&dup).contains("duplicate"),
+        "{}",
+        csv_err(&dup)
+    );
     let dup2 = "x_d_m,p_s_pa,force_n\n-1e-5,7e6,-1\n-1e-5,7e6,1\n1e-5,1.4e7,2\n1e-5,7e6,1\n";
     assert!(csv_err(dup2).contains("duplicate"), "{}", csv_err(dup2));
     let ragged = "x_d_m,p_s_pa,force_n\n-1e-5,7e6,-1\n1e-5,7e6,1\n0,1.4e7,0\n";
     assert!(csv_err(ragged).contains("ragged"), "{}", csv_err(ragged));
     let nan = GOOD.replace("-2\n", "nan\n");
-    assert!(csv_err(&nan).contains("not finite") && csv_err(&nan).contains("force_n"), "{}", csv_err(&nan));
+    assert!(
+        csv_err(&nan).contains("not finite") && csv_err(&nan).contains("force_n"),
+        "{}",
+        csv_err(&nan)
+    );
     let inf = GOOD.replace("1.4e7,2", "1.4e7,inf");
     assert!(csv_err(&inf).contains("not finite"), "{}", csv_err(&inf));
     let missing = "x_d_m,force_n\n-1e-5,-1\n1e-5,1\n";
@@ -121,9 +158,17 @@ fn bad_csv_tables_are_refused() {
     assert!(m.contains("x_d_mm") && m.contains("x_d_m"), "{m}");
     assert!(csv_err("").contains("empty"), "{}", csv_err(""));
     let header_only = "x_d_m,p_s_pa,force_n\n";
-    assert!(csv_err(header_only).contains("no rows"), "{}", csv_err(header_only));
+    assert!(
+        csv_err(header_only).contains("no rows"),
+        "{}",
+        csv_err(header_only)
+    );
     let text = GOOD.replace("-2\n", "abc\n");
-    assert!(csv_err(&text).contains("line 4") && csv_err(&text).contains("not a number"), "{}", csv_err(&text));
+    assert!(
+        csv_err(&text).contains("line 4") && csv_err(&text).contains("not a number"),
+        "{}",
+        csv_err(&text)
+    );
     let short = format!("{GOOD}1e-5,7e6\n");
     assert!(csv_err(&short).contains("fields"), "{}", csv_err(&short));
 }
@@ -136,11 +181,24 @@ fn h5_table() -> JetTable {
 fn hdf5_round_trip_and_bad_files() {
     let t = h5_table();
     let bytes = to_hdf5(&t).unwrap();
-    let back = parse_hdf5(bytes.clone(), "t.h5", Interpolation::MonotoneCubic, Extrapolation::Error).unwrap();
+    let back = parse_hdf5(
+        bytes.clone(),
+        "t.h5",
+        Interpolation::MonotoneCubic,
+        Extrapolation::Error,
+    )
+    .unwrap();
     assert_eq!(back.force.values, t.force.values);
     assert_eq!(back.force.x, t.force.x);
-    assert_eq!(back.recovery.as_ref().unwrap().values, t.recovery.as_ref().unwrap().values);
-    let read = |b: Vec<u8>| parse_hdf5(b, "bad.h5", Interpolation::Bilinear, Extrapolation::Error).unwrap_err().to_string();
+    assert_eq!(
+        back.recovery.as_ref().unwrap().values,
+        t.recovery.as_ref().unwrap().values
+    );
+    let read = |b: Vec<u8>| {
+        parse_hdf5(b, "bad.h5", Interpolation::Bilinear, Extrapolation::Error)
+            .unwrap_err()
+            .to_string()
+    };
     assert!(read(vec![]).contains("0 bytes"), "{}", read(vec![]));
     assert!(read(bytes[..bytes.len() / 2].to_vec()).contains("bad.h5"));
     assert!(read(b"not an hdf5 file at all".to_vec()).contains("signature"));
@@ -151,20 +209,27 @@ fn hdf5_round_trip_and_bad_files() {
     assert!(read(corrupt).contains("bad.h5"));
     // Wrong units.
     let mut w = phsv_io::h5::Writer::new();
-    w.vector("x_d", &[0.0, 1.0], "mm").vector("p_s", &[1.0], "Pa").dataset("force", &[0.0, 1.0], &[1, 2], "N");
+    w.vector("x_d", &[0.0, 1.0], "mm")
+        .vector("p_s", &[1.0], "Pa")
+        .dataset("force", &[0.0, 1.0], &[1, 2], "N");
     let m = read(w.to_bytes().unwrap());
     assert!(m.contains("`mm`") && m.contains("`m`"), "{m}");
     // Non-monotonic axis.
     let mut w = phsv_io::h5::Writer::new();
-    w.vector("x_d", &[0.0, 2.0, 1.0], "m").vector("p_s", &[1.0], "Pa").dataset("force", &[0.0, 1.0, 2.0], &[1, 3], "N");
+    w.vector("x_d", &[0.0, 2.0, 1.0], "m")
+        .vector("p_s", &[1.0], "Pa")
+        .dataset("force", &[0.0, 1.0, 2.0], &[1, 3], "N");
     assert!(read(w.to_bytes().unwrap()).contains("not strictly increasing"));
     // Shape mismatch.
     let mut w = phsv_io::h5::Writer::new();
-    w.vector("x_d", &[0.0, 1.0], "m").vector("p_s", &[1.0, 2.0], "Pa").dataset("force", &[0.0, 1.0], &[1, 2], "N");
+    w.vector("x_d", &[0.0, 1.0], "m")
+        .vector("p_s", &[1.0, 2.0], "Pa")
+        .dataset("force", &[0.0, 1.0], &[1, 2], "N");
     assert!(read(w.to_bytes().unwrap()).contains("shape"));
     // Missing dataset.
     let mut w = phsv_io::h5::Writer::new();
-    w.vector("x_d", &[0.0, 1.0], "m").vector("p_s", &[1.0], "Pa");
+    w.vector("x_d", &[0.0, 1.0], "m")
+        .vector("p_s", &[1.0], "Pa");
     assert!(read(w.to_bytes().unwrap()).contains("force"));
 }
 
@@ -177,7 +242,12 @@ fn zero_byte_and_missing_files() {
         let e = phsv_jet::io::read(&p, Interpolation::Bilinear, Extrapolation::Error).unwrap_err();
         assert!(e.to_string().contains("0 bytes"), "{e}");
     }
-    let e = phsv_jet::io::read(&dir.path().join("none.csv"), Interpolation::Bilinear, Extrapolation::Error).unwrap_err();
+    let e = phsv_jet::io::read(
+        &dir.path().join("none.csv"),
+        Interpolation::Bilinear,
+        Extrapolation::Error,
+    )
+    .unwrap_err();
     assert!(matches!(e, JetError::BadTable { .. }) && e.to_string().contains("none.csv"));
 }
 

@@ -53,3 +53,216 @@ pub mod table_3_2_analytic {
 
 /// Piezo moment at 30 V: 16.3 N mm (section 3.3).
 pub const PIEZO_MOMENT_30V: Published = p(16.3e-3, "section 3.3, 16.3 N mm at 30 V");
+
+/// One row of a prototype comparison: a quantity, the thesis's model value and the
+/// measured prototype values (where the thesis reports them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// What it is, e.g. "-3 dB at 140 bar, 30 V".
+    pub quantity: &'static str,
+    /// Unit of the values.
+    pub unit: &'static str,
+    /// Supply pressure, bar.
+    pub pressure_bar: f64,
+    /// Demand amplitude, V.
+    pub amplitude: f64,
+    /// Kind of figure (what the model computes for it).
+    pub kind: Kind,
+    /// The thesis's own model value, if given.
+    pub thesis_model: Option<f64>,
+    /// Measured values, `(prototype, value)`.
+    pub measured: &'static [(&'static str, f64)],
+    /// Where it is printed.
+    pub source: &'static str,
+}
+
+/// The kind of figure a [`Reference`] row compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// −3 dB bandwidth, Hz.
+    Bandwidth,
+    /// −90° phase frequency (with the delay), Hz.
+    Phase90,
+    /// Steady spool displacement of a step, mm.
+    Step,
+    /// Peak-to-peak spool stroke of a slow sine, mm.
+    Stroke,
+    /// Low-frequency gain, mm/V.
+    Gain,
+}
+
+macro_rules! r {
+    ($q:expr, $u:expr, $p:expr, $v:expr, $k:ident, $m:expr, [$($name:expr => $val:expr),*], $s:expr) => {
+        Reference { quantity: $q, unit: $u, pressure_bar: $p, amplitude: $v, kind: Kind::$k, thesis_model: $m, measured: &[$(($name, $val)),*], source: $s }
+    };
+}
+
+/// Mark-1: the thesis model (Fig 3.18-3.20, section 3.6) and the PVP1/PVP2 prototypes
+/// (chapter 4, THESIS-NOTES).
+pub const MARK1: &[Reference] = &[
+    r!(
+        "step, 30 V",
+        "mm",
+        140.0,
+        30.0,
+        Step,
+        Some(0.2),
+        [],
+        "Fig 3.20"
+    ),
+    r!(
+        "low-frequency gain",
+        "mm/V",
+        140.0,
+        30.0,
+        Gain,
+        Some(6.6e-3),
+        [],
+        "section 3.6, -43.6 dB"
+    ),
+    r!(
+        "-3 dB, 140 bar, 30 V",
+        "Hz",
+        140.0,
+        30.0,
+        Bandwidth,
+        Some(40.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!(
+        "-3 dB, 100 bar, 30 V",
+        "Hz",
+        100.0,
+        30.0,
+        Bandwidth,
+        Some(35.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!(
+        "-3 dB, 70 bar, 30 V",
+        "Hz",
+        70.0,
+        30.0,
+        Bandwidth,
+        Some(28.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!(
+        "-90 deg, 140 bar, 30 V",
+        "Hz",
+        140.0,
+        30.0,
+        Phase90,
+        Some(50.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!(
+        "-90 deg, 100 bar, 30 V",
+        "Hz",
+        100.0,
+        30.0,
+        Phase90,
+        Some(48.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!(
+        "-90 deg, 70 bar, 30 V",
+        "Hz",
+        70.0,
+        30.0,
+        Phase90,
+        Some(45.0),
+        [],
+        "Fig 3.18"
+    ),
+    r!("-3 dB, 140 bar, 22.5 V", "Hz", 140.0, 22.5, Bandwidth, Some(45.0), ["PVP1" => 38.0, "PVP2" => 41.0], "chapter 4"),
+    r!("-3 dB, 100 bar, 22.5 V", "Hz", 100.0, 22.5, Bandwidth, Some(37.5), ["PVP1" => 29.0, "PVP2" => 36.0], "chapter 4"),
+    r!("-3 dB, 70 bar, 22.5 V", "Hz", 70.0, 22.5, Bandwidth, Some(32.3), ["PVP1" => 16.0, "PVP2" => 21.0], "chapter 4"),
+    r!("-3 dB, 140 bar, 3 V", "Hz", 140.0, 3.0, Bandwidth, Some(52.0), ["PVP1" => 44.0, "PVP2" => 48.0], "Fig 3.19, chapter 4"),
+];
+
+/// Mark-2: the thesis model (section 5.5) and the prototype (section 5.6).
+pub const MARK2: &[Reference] = &[
+    r!(
+        "step, 30 V",
+        "mm",
+        140.0,
+        30.0,
+        Step,
+        Some(0.16),
+        [],
+        "section 5.5"
+    ),
+    r!(
+        "-3 dB, 140 bar, 30 V",
+        "Hz",
+        140.0,
+        30.0,
+        Bandwidth,
+        Some(59.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!(
+        "-3 dB, 100 bar, 30 V",
+        "Hz",
+        100.0,
+        30.0,
+        Bandwidth,
+        Some(49.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!(
+        "-3 dB, 70 bar, 30 V",
+        "Hz",
+        70.0,
+        30.0,
+        Bandwidth,
+        Some(40.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!(
+        "-90 deg, 140 bar, 30 V",
+        "Hz",
+        140.0,
+        30.0,
+        Phase90,
+        Some(60.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!(
+        "-90 deg, 100 bar, 30 V",
+        "Hz",
+        100.0,
+        30.0,
+        Phase90,
+        Some(55.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!(
+        "-90 deg, 70 bar, 30 V",
+        "Hz",
+        70.0,
+        30.0,
+        Phase90,
+        Some(50.0),
+        [],
+        "Fig 5.6"
+    ),
+    r!("-3 dB, 140 bar, 22.5 V", "Hz", 140.0, 22.5, Bandwidth, None, ["Mark-2" => 60.0], "Fig 5.7"),
+    r!("-3 dB, 100 bar, 22.5 V", "Hz", 100.0, 22.5, Bandwidth, None, ["Mark-2" => 45.0], "Fig 5.10"),
+    r!("-3 dB, 70 bar, 22.5 V", "Hz", 70.0, 22.5, Bandwidth, None, ["Mark-2" => 38.0], "Fig 5.10"),
+    r!("stroke (peak to peak), 22.5 V, 1 Hz", "mm", 140.0, 22.5, Stroke, Some(0.24), ["Mark-2" => 0.25], "Fig 5.8: model 0.24 mm, measured 4 % more"),
+];
+
+/// The reduced model of Eq 141: `1.97 / (s + 284.4)` (gain in mm/(V s)).
+pub const EQ_141: (f64, f64) = (1.97, 284.4);

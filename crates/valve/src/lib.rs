@@ -9,12 +9,14 @@
 #![deny(clippy::float_cmp)]
 #![warn(missing_docs)]
 
+pub mod design;
 pub mod input;
 pub mod linear;
 pub mod model;
 pub mod response;
 pub mod simulate;
 pub mod smooth;
+pub mod tradeoff;
 
 pub use input::Input;
 pub use model::{NSTATES, ValveModel, idx};

@@ -24,6 +24,9 @@ use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 use std::f64::consts::PI;
 
+/// A factored transfer function: gain, zeros, poles.
+pub type Zpk = (f64, Vec<Complex<f64>>, Vec<Complex<f64>>);
+
 /// Number of states of the linear model (the Bouc–Wen state is dropped, Eq 121).
 pub const NLIN: usize = 6;
 
@@ -268,7 +271,7 @@ impl StateSpace {
     /// The transfer function as `K N(s)/D(s)` with monic `N` and `D` (Eq 131's form):
     /// `(gain K, zeros, poles)`. Zeros come from the numerator `H(s) D(s)` sampled on a
     /// circle and inverted by a discrete Fourier transform.
-    pub fn zpk(&self) -> Result<(f64, Vec<Complex<f64>>, Vec<Complex<f64>>), ValveError> {
+    pub fn zpk(&self) -> Result<Zpk, ValveError> {
         let poles = self.poles();
         let n = poles.len();
         // Scale s = r z so the coefficients stay comparable.

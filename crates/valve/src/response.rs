@@ -119,8 +119,9 @@ fn solve3(mut m: [[f64; 3]; 3], mut r: [f64; 3]) -> [f64; 3] {
         }
         for row in c + 1..3 {
             let f = m[row][c] / d;
-            for k in c..3 {
-                m[row][k] -= f * m[c][k];
+            let pivot_row = m[c];
+            for (k, v) in m[row].iter_mut().enumerate().skip(c) {
+                *v -= f * pivot_row[k];
             }
             r[row] -= f * r[c];
         }
@@ -437,6 +438,9 @@ impl ChirpConfig {
     }
 }
 
+/// A frequency (Hz) and a complex ratio `(re, im)`.
+pub type SpectralPoint = (f64, (f64, f64));
+
 /// Welch-averaged H1 estimate `H = P_uy / P_uu` with Hann windows and 50 % overlap.
 /// Returns (frequency Hz, H as (re, im)) for bins `1..segment/2`.
 pub fn welch_h1(
@@ -444,7 +448,7 @@ pub fn welch_h1(
     y: &[f64],
     fs: f64,
     segment: usize,
-) -> Result<Vec<(f64, (f64, f64))>, ValveError> {
+) -> Result<Vec<SpectralPoint>, ValveError> {
     use realfft::RealFftPlanner;
     if u.len() != y.len() || u.len() < segment || segment < 8 {
         return Err(ValveError::Response {

@@ -45,8 +45,8 @@ mod tests {
     fn continuous_with_continuous_slope_at_the_joins() {
         let (eps, pt) = (1e-7, 1e3);
         // (function, band, largest slope)
-        let cases: [(fn(f64, f64) -> (f64, f64), f64, f64); 2] =
-            [(clip, eps, 1.0), (ssqrt, pt, 1.25 / pt.sqrt())];
+        type Smooth = fn(f64, f64) -> (f64, f64);
+        let cases: [(Smooth, f64, f64); 2] = [(clip, eps, 1.0), (ssqrt, pt, 1.25 / pt.sqrt())];
         for (f, x, smax) in cases {
             for j in [x, -x] {
                 let h = 1e-9 * x;
@@ -77,8 +77,8 @@ mod tests {
 
     #[test]
     fn exact_outside_the_bands() {
-        assert_eq!(clip(2e-5, 1e-7).0, 2e-5);
-        assert_eq!(clip(-2e-5, 1e-7).0, 0.0);
+        assert_eq!(clip(2e-5, 1e-7).0.to_bits(), 2e-5f64.to_bits());
+        assert_eq!(clip(-2e-5, 1e-7).0.to_bits(), 0.0f64.to_bits());
         assert!((ssqrt(-4e6, 1e3).0 + 2000.0).abs() < 1e-9);
     }
 }

@@ -3,5 +3,7 @@
 pub mod jet;
 pub mod linear;
 pub mod params;
+pub mod report;
 pub mod stiffness;
+pub mod tradeoff;
 pub mod valve;

@@ -1,0 +1,233 @@
+//! Design search over the chapter-5 ratios with argmin: a particle swarm over the
+//! bounded box, then Nelder–Mead from the swarm's best, for the largest bandwidth at a
+//! required stroke; a Pareto front of bandwidth against stroke by sweeping the stroke
+//! requirement (the ε-constraint method); and the mapping of a ratio design back to a
+//! full parameter set for a nonlinear re-check.
+
+use crate::ValveError;
+use crate::tradeoff::{Design, TradeoffBase};
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use argmin::solver::particleswarm::ParticleSwarm;
+use phsv_params::ValveParams;
+use rand::SeedableRng;
+use serde::Serialize;
+
+/// Bounds of the search box.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Bounds {
+    /// `L_r` range.
+    pub length_ratio: (f64, f64),
+    /// `k_r` range.
+    pub stiffness_ratio: (f64, f64),
+    /// `L_dr` range.
+    pub guide_ratio: (f64, f64),
+}
+
+impl Default for Bounds {
+    /// `L_r` in [0.3, 3], `k_r` in [1, 60], `L_dr` in [0.1, 1.5].
+    fn default() -> Self {
+        Self {
+            length_ratio: (0.3, 3.0),
+            stiffness_ratio: (1.0, 60.0),
+            guide_ratio: (0.1, 1.5),
+        }
+    }
+}
+
+impl Bounds {
+    fn lo(&self) -> Vec<f64> {
+        vec![
+            self.length_ratio.0,
+            self.stiffness_ratio.0,
+            self.guide_ratio.0,
+        ]
+    }
+    fn hi(&self) -> Vec<f64> {
+        vec![
+            self.length_ratio.1,
+            self.stiffness_ratio.1,
+            self.guide_ratio.1,
+        ]
+    }
+    fn check(&self) -> Result<(), ValveError> {
+        for (name, (a, b)) in [
+            ("length ratio", self.length_ratio),
+            ("stiffness ratio", self.stiffness_ratio),
+            ("guide ratio", self.guide_ratio),
+        ] {
+            if !(a.is_finite() && b.is_finite() && a >= 0.0 && a < b) {
+                return Err(ValveError::BadInput {
+                    message: format!("{name} bounds [{a}, {b}] must be finite with 0 <= min < max"),
+                });
+            }
+        }
+        if self.length_ratio.0 <= 0.0 || self.stiffness_ratio.0 <= 0.0 {
+            return Err(ValveError::BadInput {
+                message: "length and stiffness ratio bounds must be > 0".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Maximise bandwidth subject to `stroke >= min_stroke` inside `bounds`.
+struct MaxBandwidth<'a> {
+    base: &'a TradeoffBase,
+    bounds: Bounds,
+    min_stroke: f64,
+    evaluations: &'a std::sync::atomic::AtomicU64,
+}
+
+impl CostFunction for MaxBandwidth<'_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<f64, ArgminError> {
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        // Outside the box: a penalty growing with the distance (Nelder–Mead is unbounded).
+        let (lo, hi) = (self.bounds.lo(), self.bounds.hi());
+        let mut out = 0.0;
+        let mut y = x.clone();
+        for k in 0..3 {
+            let span = hi[k] - lo[k];
+            if y[k] < lo[k] {
+                out += (lo[k] - y[k]) / span;
+                y[k] = lo[k];
+            } else if y[k] > hi[k] {
+                out += (y[k] - hi[k]) / span;
+                y[k] = hi[k];
+            }
+        }
+        let d = self.base.evaluate(y[0], y[1], y[2])?;
+        let short = ((self.min_stroke - d.stroke) / self.min_stroke).max(0.0);
+        // Bandwidth in units of 100 Hz; a 1 % stroke shortfall costs as much as ~100 Hz.
+        Ok(-d.bandwidth_hz / 100.0 + 1e4 * short * short + 1e2 * short + 1e3 * out)
+    }
+}
+
+/// An optimised design and how it was found.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Optimum {
+    /// The design.
+    pub design: Design,
+    /// Whether the stroke requirement holds (to 1e-6 relative).
+    pub feasible: bool,
+    /// Cost evaluations used.
+    pub evaluations: u64,
+}
+
+fn err(e: ArgminError) -> ValveError {
+    ValveError::Response {
+        message: format!("optimiser: {e}"),
+    }
+}
+
+/// Largest bandwidth with `stroke >= min_stroke`: particle swarm (seeded, 40 particles,
+/// 150 iterations) then Nelder–Mead (to 1e-10 on the cost) from its best point.
+pub fn maximise_bandwidth(
+    base: &TradeoffBase,
+    bounds: Bounds,
+    min_stroke: f64,
+    seed: u64,
+) -> Result<Optimum, ValveError> {
+    bounds.check()?;
+    if !(min_stroke.is_finite() && min_stroke > 0.0) {
+        return Err(ValveError::BadInput {
+            message: format!("required stroke {min_stroke} m must be > 0"),
+        });
+    }
+    let counter = std::sync::atomic::AtomicU64::new(0);
+    let problem = MaxBandwidth {
+        base,
+        bounds,
+        min_stroke,
+        evaluations: &counter,
+    };
+    let pso = ParticleSwarm::new((bounds.lo(), bounds.hi()), 40)
+        .with_rng_generator(rand_xoshiro::Xoroshiro128Plus::seed_from_u64(seed));
+    let res = Executor::new(problem, pso)
+        .configure(|s| s.max_iters(150))
+        .run()
+        .map_err(err)?;
+    let start = res
+        .state()
+        .best_individual
+        .as_ref()
+        .map(|p| p.position.clone())
+        .ok_or_else(|| ValveError::Response {
+            message: "particle swarm found no point".into(),
+        })?;
+    // Local refinement from a small simplex around the swarm's best.
+    let (lo, hi) = (bounds.lo(), bounds.hi());
+    let mut simplex = vec![start.clone()];
+    for k in 0..3 {
+        let mut v = start.clone();
+        let h = 0.02 * (hi[k] - lo[k]);
+        v[k] = if v[k] + h <= hi[k] {
+            v[k] + h
+        } else {
+            v[k] - h
+        };
+        simplex.push(v);
+    }
+    let problem = MaxBandwidth {
+        base,
+        bounds,
+        min_stroke,
+        evaluations: &counter,
+    };
+    let nm = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-12)
+        .map_err(err)?;
+    let res = Executor::new(problem, nm)
+        .configure(|s| s.max_iters(2000))
+        .run()
+        .map_err(err)?;
+    let evals = counter.load(std::sync::atomic::Ordering::Relaxed);
+    let x = res.state().get_best_param().cloned().unwrap_or(start);
+    let x: Vec<f64> = (0..3).map(|k| x[k].clamp(lo[k], hi[k])).collect();
+    let design = base.evaluate(x[0], x[1], x[2])?;
+    Ok(Optimum {
+        design,
+        feasible: design.stroke >= min_stroke * (1.0 - 1e-6),
+        evaluations: evals,
+    })
+}
+
+/// The Pareto front of bandwidth against stroke: the largest bandwidth at each of
+/// `levels` stroke requirements from `stroke_range.0` to `stroke_range.1` (log-spaced).
+pub fn pareto_front(
+    base: &TradeoffBase,
+    bounds: Bounds,
+    stroke_range: (f64, f64),
+    levels: usize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<Optimum>, ValveError> {
+    use rayon::prelude::*;
+    let n = levels.max(2);
+    (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let s =
+                stroke_range.0 * (stroke_range.1 / stroke_range.0).powf(k as f64 / (n - 1) as f64);
+            let r = maximise_bandwidth(base, bounds, s, 1000 + k as u64);
+            tick();
+            r
+        })
+        .collect()
+}
+
+/// The full parameter set of a ratio design on `base`: `L_b = L_r L_f`,
+/// `L_d = L_dr L_f`, and the bimorph width giving `E_b I_b = k_r E_f I_f` at the same
+/// segment thickness (so the curvature per volt is unchanged).
+pub fn design_params(base: &ValveParams, d: &Design) -> Result<ValveParams, ValveError> {
+    let mut p = base.clone();
+    let lf = p.feedback_wire.length;
+    p.bimorph.free_length = d.length_ratio * lf;
+    p.deflector.guide_length = d.guide_ratio * lf;
+    let ei = d.stiffness_ratio * p.feedback_wire.flexural_stiffness();
+    p.bimorph.width = 1.5 * ei / (p.bimorph.youngs_modulus * p.bimorph.segment_thickness.powi(3));
+    p.validate()?;
+    Ok(p)
+}
