@@ -41,6 +41,8 @@ enum Command {
     Tradeoff(cmd::tradeoff::Args),
     /// Design search: largest bandwidth at a required stroke, and the Pareto front.
     Optimize(cmd::tradeoff::OptimizeArgs),
+    /// Fit Bouc–Wen hysteresis to a measured loop (CSV or HDF5).
+    Fit(Box<cmd::fit::Args>),
     /// Merge the shard files of a sharded trade-off grid into one file.
     Merge(cmd::tradeoff::MergeArgs),
 }
@@ -60,6 +62,7 @@ fn main() -> std::process::ExitCode {
         Command::Tradeoff(a) => cmd::tradeoff::run(&a),
         Command::Optimize(a) => cmd::tradeoff::run_optimize(&a),
         Command::Merge(a) => cmd::tradeoff::run_merge(&a),
+        Command::Fit(a) => cmd::fit::run(&a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -35,11 +35,15 @@ pub struct StepResponse {
     pub x_d: Vec<f64>,
 }
 
+/// Rise time of the demand step, s: a 0.1 ms raised-cosine ramp (the amplifier's slew;
+/// it also gives the Bouc–Wen state of Eq 64 a finite rate to respond to).
+pub const STEP_RISE: f64 = 1e-4;
+
 /// Step response to `amplitude` volts over `duration` seconds.
 pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepResponse, ValveError> {
     let input = Input::Step {
         amplitude,
-        rise: 0.0,
+        rise: STEP_RISE,
     };
     let tr = simulate(model, &input, &SimOptions::uniform(duration, 20_000.0))?;
     let xs = tr.component(idx::XS);

@@ -57,7 +57,7 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let input = match a.input {
         Signal::Step => Input::Step {
             amplitude: a.amplitude,
-            rise: 0.0,
+            rise: response::STEP_RISE,
         },
         Signal::Sine => Input::Sine {
             amplitude: a.amplitude,
