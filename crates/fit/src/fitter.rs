@@ -32,6 +32,15 @@ pub enum Model {
         /// Loops are single periods of a periodic steady state.
         periodic: bool,
     },
+    /// The general oscillator through the benchmark generator's pipeline: integrated at
+    /// `substeps` × the sample rate, decimated by its FIR chain; loops are single periods
+    /// of a steady state reached after `warmup` periods.
+    GeneralDecimated {
+        /// Sub-steps per sample.
+        substeps: usize,
+        /// Warm-up periods.
+        warmup: usize,
+    },
 }
 
 impl Model {
@@ -39,7 +48,7 @@ impl Model {
     pub fn names(&self) -> Vec<&'static str> {
         match self {
             Model::Thesis => Thesis::NAMES.to_vec(),
-            Model::General { .. } => General::NAMES.to_vec(),
+            Model::General { .. } | Model::GeneralDecimated { .. } => General::NAMES.to_vec(),
         }
     }
 
@@ -54,6 +63,14 @@ impl Model {
                 } else {
                     g.simulate(&l.input, l.dt(), *substeps)
                 }
+            }
+            Model::GeneralDecimated { substeps, warmup } => {
+                let g = General::from_vec(p);
+                crate::models::decimate(
+                    &g.periodic_substeps(&l.input, l.dt(), *substeps, *warmup),
+                    *substeps,
+                    true,
+                )
             }
         }
     }
@@ -401,13 +418,20 @@ fn covariance(problem: &Problem, p: &[f64]) -> Result<Covariance, FitError> {
     }
     let s2 = r0.iter().map(|v| v * v).sum::<f64>() / (n.saturating_sub(d).max(1)) as f64;
     let jtj = j.transpose() * &j;
-    let cov = jtj
-        .clone()
-        .pseudo_inverse(1e-15)
-        .map_err(|e| FitError::Optimiser {
-            message: e.to_string(),
-        })?
-        * s2;
+    // Invert in relative (log-parameter) coordinates through the eigen-decomposition:
+    // a nearly unidentifiable direction gets a (correctly) huge variance instead of
+    // being truncated away, as a pseudo-inverse would.
+    let dm = DMatrix::from_diagonal(&DVector::from_iterator(d, free.iter().map(|&k| p[k])));
+    let fs = &dm * &jtj * &dm;
+    let e = fs.clone().symmetric_eigen();
+    let lmax = e.eigenvalues.iter().cloned().fold(0.0f64, f64::max);
+    let floor = lmax * 1e-14;
+    let mut inv = DMatrix::<f64>::zeros(d, d);
+    for (k, &lam) in e.eigenvalues.iter().enumerate() {
+        let v = e.eigenvectors.column(k);
+        inv += v * v.transpose() / lam.max(floor).max(f64::MIN_POSITIVE);
+    }
+    let cov = &dm * inv * &dm * s2;
     let mut std = vec![0.0; p.len()];
     let mut corr = vec![vec![0.0; p.len()]; p.len()];
     for (a, &ka) in free.iter().enumerate() {
@@ -417,8 +441,7 @@ fn covariance(problem: &Problem, p: &[f64]) -> Result<Covariance, FitError> {
         }
     }
     // Fisher matrix in log-parameters: F = D J^T J D / s^2, D = diag(p).
-    let dm = DMatrix::from_diagonal(&DVector::from_iterator(d, free.iter().map(|&k| p[k])));
-    let f = &dm * jtj * &dm / s2.max(f64::MIN_POSITIVE);
+    let f = fs / s2.max(f64::MIN_POSITIVE);
     let eig = f.symmetric_eigen();
     let mut order: Vec<usize> = (0..d).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));

@@ -397,6 +397,40 @@ pub fn upsample_cubic(u: &[f64], factor: usize) -> Vec<f64> {
     out
 }
 
+/// One period of a random-phase multisine as the benchmark defines it: all lines of the
+/// `n`-point period (at `fs`) from `fmin` to `fmax` with unit amplitude and uniformly
+/// random phases (seeded), scaled to RMS `rms`.
+pub fn multisine(n: usize, fs: f64, fmin: f64, fmax: f64, rms: f64, seed: u64) -> Vec<f64> {
+    let df = fs / n as f64;
+    let mut s = seed
+        .wrapping_mul(2862933555777941757)
+        .wrapping_add(3037000493);
+    let mut rnd = || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / (1u64 << 53) as f64
+    };
+    let lines: Vec<(f64, f64)> = (1..n / 2)
+        .filter(|&k| {
+            let f = k as f64 * df;
+            f >= (fmin / df).floor() * df && f <= (fmax / df).ceil() * df
+        })
+        .map(|k| (k as f64 * df, 2.0 * std::f64::consts::PI * rnd()))
+        .collect();
+    let u: Vec<f64> = (0..n)
+        .map(|i| {
+            let t = i as f64 / fs;
+            lines
+                .iter()
+                .map(|(f, ph)| (2.0 * std::f64::consts::PI * f * t + ph).cos())
+                .sum::<f64>()
+        })
+        .collect();
+    let r = (u.iter().map(|x| x * x).sum::<f64>() / n as f64).sqrt();
+    u.iter().map(|x| x * rms / r).collect()
+}
+
 /// Band-limited up-sampling of one period by zero-padding its spectrum.
 pub fn upsample_periodic(u: &[f64], factor: usize) -> Vec<f64> {
     use realfft::RealFftPlanner;
