@@ -43,6 +43,8 @@ enum Command {
     Optimize(cmd::tradeoff::OptimizeArgs),
     /// Fit Bouc–Wen hysteresis to a measured loop (CSV or HDF5).
     Fit(Box<cmd::fit::Args>),
+    /// Lumped vortex valves (Appendix A): compare, characteristic, calibrate.
+    Vortex(cmd::vortex::Args),
     /// Merge the shard files of a sharded trade-off grid into one file.
     Merge(cmd::tradeoff::MergeArgs),
 }
@@ -63,6 +65,7 @@ fn main() -> std::process::ExitCode {
         Command::Optimize(a) => cmd::tradeoff::run_optimize(&a),
         Command::Merge(a) => cmd::tradeoff::run_merge(&a),
         Command::Fit(a) => cmd::fit::run(&a),
+        Command::Vortex(a) => cmd::vortex::run(&a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -370,3 +370,36 @@ fn fit_command_and_fragment() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("volts"));
 }
+
+/// `phsv vortex compare --json`: the fields scripts rely on, with the calibrated maximum
+/// flow and shut-off control flow.
+#[test]
+fn vortex_compare_json() {
+    let d = tempfile::tempdir().unwrap();
+    let v = json(&["vortex", "compare", "--json"], d.path());
+    for side in ["conventional", "rotary"] {
+        for k in [
+            "max_flow_lpm",
+            "flow_gain",
+            "control_pressure_ratio",
+            "outlet_pressure_limit_bar",
+        ] {
+            assert!(v[side][k].is_number(), "{side}.{k}");
+        }
+    }
+    assert!(rel(v["conventional"]["max_flow_lpm"].as_f64().unwrap(), 300.0) < 0.05);
+    assert!(
+        rel(
+            v["conventional"]["shutoff_control_flow_lpm"]
+                .as_f64()
+                .unwrap(),
+            33.0
+        ) < 0.05
+    );
+    let o = phsv(
+        &["vortex", "compare", "--set", "vortex.back_pressure=141e5"],
+        d.path(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("vortex.back_pressure"));
+}

@@ -271,6 +271,126 @@ impl ValveParams {
             "m",
         )?;
 
+        let v = &self.vortex;
+        check("vortex.exit_area", v.exit_area, OpenClosed(0.0, 1.0), "m^2")?;
+        check(
+            "vortex.exit_radius_ratio",
+            v.exit_radius_ratio,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+        if v.exit_radius_ratio >= 1.0 {
+            return Err(ParamError::CrossField {
+                key: "vortex.exit_radius_ratio".into(),
+                value: v.exit_radius_ratio,
+                rule: "r_e must be < r_o".into(),
+            });
+        }
+        check(
+            "vortex.aspect_ratio",
+            v.aspect_ratio,
+            OpenClosed(0.0, 10.0),
+            "-",
+        )?;
+        check(
+            "vortex.supply_area_ratio",
+            v.supply_area_ratio,
+            OpenClosed(0.0, 100.0),
+            "-",
+        )?;
+        check(
+            "vortex.control_area_ratio",
+            v.control_area_ratio,
+            OpenClosed(0.0, 10.0),
+            "-",
+        )?;
+        for (k, c) in [
+            (
+                "vortex.supply_discharge_coefficient",
+                v.supply_discharge_coefficient,
+            ),
+            (
+                "vortex.exit_discharge_coefficient",
+                v.exit_discharge_coefficient,
+            ),
+            (
+                "vortex.control_discharge_coefficient",
+                v.control_discharge_coefficient,
+            ),
+        ] {
+            check(k, c, OpenClosed(0.0, 1.0), "-")?;
+        }
+        check(
+            "vortex.pickoff_radius_ratio",
+            v.pickoff_radius_ratio,
+            OpenClosed(0.0, 100.0),
+            "-",
+        )?;
+        check(
+            "vortex.pickoff_distance_ratio",
+            v.pickoff_distance_ratio,
+            Closed(0.0, 100.0),
+            "-",
+        )?;
+        check(
+            "vortex.momentum_efficiency",
+            v.momentum_efficiency,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+        check(
+            "vortex.vortex_exponent",
+            v.vortex_exponent,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+        check(
+            "vortex.pickoff_spread",
+            v.pickoff_spread,
+            OpenClosed(0.0, 100.0),
+            "-",
+        )?;
+        check(
+            "vortex.pickoff_recovery",
+            v.pickoff_recovery,
+            OpenClosed(0.0, 1.0),
+            "-",
+        )?;
+        check(
+            "vortex.supply_pressure",
+            v.supply_pressure,
+            OpenClosed(0.0, 1e9),
+            "Pa",
+        )?;
+        check(
+            "vortex.back_pressure",
+            v.back_pressure,
+            Closed(0.0, 1e9),
+            "Pa",
+        )?;
+        check("vortex.density", v.density, OpenClosed(0.0, 1e5), "kg/m^3")?;
+        rule(
+            "vortex.back_pressure",
+            v.back_pressure,
+            v.back_pressure < v.supply_pressure,
+            format!(
+                "back pressure must be < supply pressure ({} Pa)",
+                v.supply_pressure
+            ),
+        )?;
+        check(
+            "rotary_vortex.max_angle_deg",
+            self.rotary_vortex.max_angle_deg,
+            OpenClosed(0.0, 89.0),
+            "degrees",
+        )?;
+        check(
+            "rotary_vortex.outlet_pressure_difference",
+            self.rotary_vortex.outlet_pressure_difference,
+            Closed(-1e8, 1e8),
+            "Pa",
+        )?;
+
         // Cross-field rules.
         rule(
             "first_stage.slot_width",

@@ -189,7 +189,7 @@ pub fn run(a: &Args) -> Result<()> {
                 r.values[3]
             ))
         }
-        Model::General { .. } => None,
+        Model::General { .. } | Model::GeneralDecimated { .. } => None,
     };
     if let Some(f) = &fragment {
         write_atomic(&a.common.out.join("hysteresis.toml"), f.as_bytes())?;

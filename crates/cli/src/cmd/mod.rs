@@ -8,3 +8,4 @@ pub mod report;
 pub mod stiffness;
 pub mod tradeoff;
 pub mod valve;
+pub mod vortex;
