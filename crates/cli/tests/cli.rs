@@ -303,6 +303,36 @@ fn report_default_and_mark2() {
         s2["bode"][0]["bandwidth_3db_hz"].as_f64().unwrap()
             > s["bode"][0]["bandwidth_3db_hz"].as_f64().unwrap()
     );
+    // With a measured loop, the report adds the Bouc-Wen fit.
+    let data = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/piezo_micromanipulator_yan9a/Model_Vi_Do.csv");
+    let o = phsv(
+        &[
+            "report",
+            "--quiet",
+            "--out",
+            "r3",
+            "--measured",
+            data.to_str().unwrap(),
+            "--input-column",
+            "control_input_V",
+            "--output-column",
+            "cap_sensor_displacement_um_offset",
+            "--time-column",
+            "t_s_assumed_200Hz",
+        ],
+        d.path(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s3: Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("r3/summary.json")).unwrap())
+            .unwrap();
+    assert!(s3["fit"]["nrmse"].as_f64().unwrap() < 0.03);
+    assert!(
+        std::fs::read_to_string(d.path().join("r3/index.html"))
+            .unwrap()
+            .contains("id=\"fit\"")
+    );
     // No temporary folders are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(d.path())
         .unwrap()

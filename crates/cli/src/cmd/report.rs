@@ -28,6 +28,18 @@ use std::path::Path;
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
+    /// A measured hysteresis loop (CSV or HDF5) to fit Bouc–Wen to (thesis form).
+    #[arg(long)]
+    pub measured: Option<std::path::PathBuf>,
+    /// Input column of the measured loop.
+    #[arg(long, default_value = "voltage_V")]
+    pub input_column: String,
+    /// Output column of the measured loop.
+    #[arg(long, default_value = "displacement_um")]
+    pub output_column: String,
+    /// Time column of the measured loop.
+    #[arg(long, default_value = "t_s")]
+    pub time_column: String,
 }
 
 fn esc(s: &str) -> String {
@@ -611,6 +623,76 @@ pub fn run(a: &Args) -> Result<()> {
         summary["thesis_comparison"] = json!(cmp);
     }
     pb.inc(1);
+
+    // 8b. Measured loop: the Bouc–Wen fit.
+    if let Some(path) = &a.measured {
+        pb.set_message("Bouc-Wen fit");
+        use phsv_fit::data::{Columns, Preprocess, read};
+        use phsv_fit::fitter::{Model, Problem, fit, thesis_specs};
+        let cols = Columns {
+            input: a.input_column.clone(),
+            output: a.output_column.clone(),
+            time: Some(a.time_column.clone()),
+        };
+        let (l, steps) = Preprocess {
+            remove_output_mean: true,
+            ..Default::default()
+        }
+        .apply(&read(path, &cols, None)?)?;
+        let r = fit(&Problem {
+            model: Model::Thesis,
+            params: thesis_specs(std::slice::from_ref(&l)),
+            loops: vec![l.clone()],
+            swarm: (30, 60),
+            local: (4000, 1e-14),
+            seed: 11,
+        })?;
+        html.section("fit", &format!("Bouc-Wen fit to {}", path.display()));
+        let rows: Vec<Vec<String>> = r
+            .names
+            .iter()
+            .zip(r.values.iter().zip(&r.std))
+            .map(|(n, (v, s))| vec![n.clone(), format!("{v:.5e}"), format!("{s:.2e}")])
+            .collect();
+        html.table(&["parameter (Eq 64)", "value", "standard error"], &rows);
+        html.p(&format!(
+            "RMS error {:.4e} ({:.2} % of the output range) over {} samples; pre-processing: {}.",
+            r.loops[0].rms,
+            100.0 * r.loops[0].nrmse,
+            r.loops[0].samples,
+            steps.join("; ")
+        ));
+        let y = Model::Thesis.simulate(&r.values, &l);
+        html.figure(
+            &plot::line_chart(
+                &Axes {
+                    title: "Measured and fitted loop".into(),
+                    x_label: a.input_column.clone(),
+                    y_label: a.output_column.clone(),
+                    log_x: false,
+                },
+                &[
+                    Series::line(
+                        "measured",
+                        l.input
+                            .iter()
+                            .zip(&l.output)
+                            .map(|(x, y)| (*x, *y))
+                            .collect(),
+                    ),
+                    Series::dashed(
+                        "fitted",
+                        l.input.iter().zip(&y).map(|(x, y)| (*x, *y)).collect(),
+                    ),
+                ],
+            )?,
+            "Bouc-Wen (thesis form) fitted to the measured loop.",
+        );
+        summary["fit"] = json!({"parameters": r.names.iter().zip(&r.values).map(|(n, v)| (n.clone(), json!(v))).collect::<serde_json::Map<_, _>>(), "rms": r.loops[0].rms, "nrmse": r.loops[0].nrmse});
+        h5w.vector("fit/input", &l.input, "as measured")
+            .vector("fit/measured", &l.output, "as measured")
+            .vector("fit/fitted", &y, "as measured");
+    }
 
     // 9. Write atomically: a temporary folder next to DIR, renamed into place.
     pb.set_message("writing");
