@@ -26,4 +26,38 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn bench_full(c: &mut Criterion) {
+    use phsv_fit::data::{Columns, Preprocess, read};
+    use phsv_fit::fitter::{Model, Problem, fit, thesis_specs};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/piezo_micromanipulator_yan9a/Model_Vi_Do.csv");
+    let cols = Columns {
+        input: "control_input_V".into(),
+        output: "cap_sensor_displacement_um_offset".into(),
+        time: Some("t_s_assumed_200Hz".into()),
+    };
+    let (l, _) = Preprocess {
+        remove_output_mean: true,
+        ..Default::default()
+    }
+    .apply(&read(&path, &cols, None).unwrap())
+    .unwrap();
+    let problem = Problem {
+        model: Model::Thesis,
+        params: thesis_specs(std::slice::from_ref(&l)),
+        loops: vec![l],
+        swarm: (30, 60),
+        local: (4000, 1e-14),
+        seed: 11,
+    };
+    let mut g = c.benchmark_group("fit");
+    g.sample_size(10);
+    g.bench_function("full_fit_yan9a", |b| {
+        b.iter(|| black_box(fit(&problem).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(full, bench_full);
+criterion_main!(benches, full);

@@ -249,9 +249,38 @@ impl Table2 {
             return Ok(self.row(0, kx, x));
         }
         let (kp, p) = self.locate(&self.p, &self.p_name, p)?;
+        let w = (p - self.p[kp]) / (self.p[kp + 1] - self.p[kp]);
+        if self.interpolation == Interpolation::MonotoneCubic
+            && x >= self.x[kx]
+            && x <= self.x[kx + 1]
+        {
+            // Inside the interval: blend the two rows' nodes and slopes first (the
+            // interpolant is linear in them), then evaluate one Hermite cubic.
+            let nx = self.x.len();
+            let (i0, i1) = (kp * nx + kx, (kp + 1) * nx + kx);
+            let lerp = |a: f64, b: f64| a + w * (b - a);
+            let (y0, y1) = (
+                lerp(self.values[i0], self.values[i1]),
+                lerp(self.values[i0 + 1], self.values[i1 + 1]),
+            );
+            let (d0, d1) = (
+                lerp(self.slopes[i0], self.slopes[i1]),
+                lerp(self.slopes[i0 + 1], self.slopes[i1 + 1]),
+            );
+            let h = self.x[kx + 1] - self.x[kx];
+            let t = (x - self.x[kx]) / h;
+            let (t2, t3) = (t * t, t * t * t);
+            let v = (2.0 * t3 - 3.0 * t2 + 1.0) * y0
+                + (t3 - 2.0 * t2 + t) * h * d0
+                + (-2.0 * t3 + 3.0 * t2) * y1
+                + (t3 - t2) * h * d1;
+            let dv = ((6.0 * t2 - 6.0 * t) * (y0 - y1)) / h
+                + (3.0 * t2 - 4.0 * t + 1.0) * d0
+                + (3.0 * t2 - 2.0 * t) * d1;
+            return Ok((v, dv));
+        }
         let (a, da) = self.row(kp, kx, x);
         let (b, db) = self.row(kp + 1, kx, x);
-        let w = (p - self.p[kp]) / (self.p[kp + 1] - self.p[kp]);
         Ok((a + w * (b - a), da + w * (db - da)))
     }
 

@@ -68,6 +68,38 @@ pub struct Args {
     pub common: Common,
 }
 
+/// Measured against fitted output, plotted against the input.
+pub fn loop_figure(
+    l: &data::Loop,
+    fitted: &[f64],
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+) -> Result<String> {
+    plot::line_chart(
+        &Axes {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            log_x: false,
+        },
+        &[
+            Series::line(
+                "measured",
+                l.input
+                    .iter()
+                    .zip(&l.output)
+                    .map(|(x, y)| (*x, *y))
+                    .collect(),
+            ),
+            Series::dashed(
+                "fitted",
+                l.input.iter().zip(fitted).map(|(x, y)| (*x, *y)).collect(),
+            ),
+        ],
+    )
+}
+
 /// Run `phsv fit`.
 pub fn run(a: &Args) -> Result<()> {
     // The valve parameters (preset, file, --set) are validated like everywhere else;
@@ -130,31 +162,15 @@ pub fn run(a: &Args) -> Result<()> {
         .map(|v| fitter::evaluate(&model, &r.values, std::slice::from_ref(v)).remove(0));
     // Figures: measured vs fitted loop, residuals vs time.
     let y = model.simulate(&r.values, &loop_);
-    let loop_svg = plot::line_chart(
-        &Axes {
-            title: format!(
-                "Measured and fitted loop (nrmse {:.2} %)",
-                100.0 * r.loops[0].nrmse
-            ),
-            x_label: a.input_column.clone(),
-            y_label: a.output_column.clone(),
-            log_x: false,
-        },
-        &[
-            Series::line(
-                "measured",
-                loop_
-                    .input
-                    .iter()
-                    .zip(&loop_.output)
-                    .map(|(x, y)| (*x, *y))
-                    .collect(),
-            ),
-            Series::dashed(
-                "fitted",
-                loop_.input.iter().zip(&y).map(|(x, y)| (*x, *y)).collect(),
-            ),
-        ],
+    let loop_svg = loop_figure(
+        &loop_,
+        &y,
+        &format!(
+            "Measured and fitted loop (nrmse {:.2} %)",
+            100.0 * r.loops[0].nrmse
+        ),
+        &a.input_column,
+        &a.output_column,
     )?;
     let res_svg = plot::line_chart(
         &Axes {
@@ -263,27 +279,17 @@ pub fn run(a: &Args) -> Result<()> {
             steps.join("; ")
         }
     );
-    if let Some(c) = r.combinations.first() {
-        println!(
-            "  best determined: {} (±{:.2e} relative)",
-            c.exponents
-                .iter()
-                .map(|(n, e)| format!("{n}^{e:.2}"))
-                .collect::<Vec<_>>()
-                .join(" "),
-            c.relative_std
-        );
-    }
-    if let Some(c) = r.combinations.last() {
-        println!(
-            "  least determined: {} (±{:.2e} relative)",
-            c.exponents
-                .iter()
-                .map(|(n, e)| format!("{n}^{e:.2}"))
-                .collect::<Vec<_>>()
-                .join(" "),
-            c.relative_std
-        );
+    let combo = |c: &phsv_fit::fitter::Combination| {
+        let e: Vec<String> = c
+            .exponents
+            .iter()
+            .map(|(n, e)| format!("{n}^{e:.2}"))
+            .collect();
+        format!("{} (±{:.2e} relative)", e.join(" "), c.relative_std)
+    };
+    if let (Some(best), Some(worst)) = (r.combinations.first(), r.combinations.last()) {
+        println!("  best determined: {}", combo(best));
+        println!("  least determined: {}", combo(worst));
     }
     println!(
         "wrote {}, {}, {}",

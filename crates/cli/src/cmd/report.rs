@@ -664,27 +664,12 @@ pub fn run(a: &Args) -> Result<()> {
         ));
         let y = Model::Thesis.simulate(&r.values, &l);
         html.figure(
-            &plot::line_chart(
-                &Axes {
-                    title: "Measured and fitted loop".into(),
-                    x_label: a.input_column.clone(),
-                    y_label: a.output_column.clone(),
-                    log_x: false,
-                },
-                &[
-                    Series::line(
-                        "measured",
-                        l.input
-                            .iter()
-                            .zip(&l.output)
-                            .map(|(x, y)| (*x, *y))
-                            .collect(),
-                    ),
-                    Series::dashed(
-                        "fitted",
-                        l.input.iter().zip(&y).map(|(x, y)| (*x, *y)).collect(),
-                    ),
-                ],
+            &crate::cmd::fit::loop_figure(
+                &l,
+                &y,
+                "Measured and fitted loop",
+                &a.input_column,
+                &a.output_column,
             )?,
             "Bouc-Wen (thesis form) fitted to the measured loop.",
         );
