@@ -410,6 +410,36 @@ pub fn bandwidth_stepped(
     })
 }
 
+/// Only the −3 dB bandwidth by stepped sine (a coarse sweep from 1 Hz to 1 kHz, then the
+/// crossing refined by further simulations to `tol_hz`): for sweeps over designs whose
+/// phase need not reach −90° below 1 kHz.
+pub fn bandwidth_3db_stepped(
+    model: &ValveModel,
+    cfg: &SteppedSine,
+    points: usize,
+    tol_hz: f64,
+) -> Result<f64, ValveError> {
+    let f = log_frequencies(1.0, 1000.0, points.max(8));
+    let pts = stepped_sine(model, cfg, &f, &|| {})?;
+    let g0 = pts[0].magnitude;
+    let mag: Vec<f64> = pts.iter().map(|p| p.magnitude / g0).collect();
+    let k = first_crossing(&mag, MINUS_3DB).ok_or_else(|| ValveError::Response {
+        message: format!(
+            "no -3 dB crossing between 1 and 1000 Hz (gain at 1 kHz is {:.3} of the 1 Hz gain)",
+            mag[mag.len() - 1]
+        ),
+    })?;
+    let gm = |x: f64| sine_point(model, cfg, x).map(|(g, _)| g / g0 - MINUS_3DB);
+    refine(
+        f[k - 1],
+        f[k],
+        mag[k - 1] - MINUS_3DB,
+        mag[k] - MINUS_3DB,
+        tol_hz,
+        &gm,
+    )
+}
+
 /// Settings of a chirp measurement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChirpConfig {

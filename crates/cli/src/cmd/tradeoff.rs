@@ -8,7 +8,7 @@
 //! `supply_pressure` (Pa). A shard holds some rows; a merged file holds them all and is
 //! identical to the file of a single run.
 
-use crate::cmd::valve::{Method, bode_curve, model};
+use crate::cmd::valve::model;
 use crate::common::{Common, print_json, progress_bar, write_atomic};
 use crate::plot::{self, Axes, Series};
 use anyhow::{Context, Result, bail};
@@ -92,9 +92,13 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
 /// Nonlinear −3 dB bandwidth of a ratio design (stepped sine, 16 frequencies, refined).
 fn nonlinear_bandwidth(base: &ValveParams, d: &Design, amplitude: f64) -> Result<f64> {
     let p = design::design_params(base, d)?;
-    Ok(bode_curve(&p, amplitude, Method::Stepped, 16, &|| {})?
-        .bandwidth
-        .bandwidth_3db_hz)
+    let m = model(&p)?;
+    Ok(phsv_valve::response::bandwidth_3db_stepped(
+        &m,
+        &phsv_valve::response::SteppedSine::new(amplitude),
+        16,
+        0.05,
+    )?)
 }
 
 /// Rows of a grid: (row index, bandwidth with flow force, without, stroke, nonlinear).
