@@ -106,7 +106,7 @@ pub fn parse(text: &str, file: &str) -> Result<Columns, IoError> {
 pub fn read(path: &std::path::Path) -> Result<Columns, IoError> {
     let bytes = std::fs::read(path).map_err(|e| IoError::File {
         path: path.display().to_string(),
-        source: e,
+        cause: e,
     })?;
     let text = String::from_utf8(bytes).map_err(|_| IoError::Csv {
         path: path.display().to_string(),

@@ -145,7 +145,7 @@ impl Reader {
     pub fn open(path: &std::path::Path) -> Result<Self, IoError> {
         let bytes = std::fs::read(path).map_err(|e| IoError::File {
             path: path.display().to_string(),
-            source: e,
+            cause: e,
         })?;
         Self::from_bytes(bytes, &path.display().to_string())
     }

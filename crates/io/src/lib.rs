@@ -14,13 +14,12 @@ pub mod h5;
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
     /// The file cannot be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     File {
         /// Path.
         path: String,
         /// OS error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// The file is not valid HDF5, or the backend refused it.
     #[error("{path}: not a readable HDF5 file ({message})")]

@@ -62,12 +62,11 @@ pub enum ParamError {
         available: String,
     },
     /// A parameter file that cannot be read.
-    #[error("cannot read parameter file {path}: {source}")]
+    #[error("cannot read parameter file {path}: {cause}")]
     Io {
         /// Path as given.
         path: String,
         /// Underlying error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }

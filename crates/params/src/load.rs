@@ -213,7 +213,7 @@ pub fn load(source: &Source, overrides: &[&str]) -> Result<ValveParams, ParamErr
         Source::File(path) => {
             let text = std::fs::read_to_string(path).map_err(|e| ParamError::Io {
                 path: path.display().to_string(),
-                source: e,
+                cause: e,
             })?;
             return load_str(&text, &path.display().to_string(), overrides);
         }

@@ -20,8 +20,10 @@ use phsv_valve::linear;
 use phsv_valve::response::{self, BodePoint};
 use phsv_valve::tradeoff::{Grid, TradeoffBase};
 use serde_json::json;
-use std::fmt::Write as _;
 use std::path::Path;
+
+mod html;
+use html::{Html, f};
 
 /// Arguments of `phsv report`.
 #[derive(Debug, clap::Args)]
@@ -42,12 +44,6 @@ pub struct Args {
     pub time_column: String,
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 /// Which thesis prototype a parameter set is, if any.
 fn prototype(p: &ValveParams) -> Option<(&'static str, &'static [Reference])> {
     let is = |name: &str| {
@@ -62,69 +58,6 @@ fn prototype(p: &ValveParams) -> Option<(&'static str, &'static [Reference])> {
     } else {
         None
     }
-}
-
-struct Html {
-    body: String,
-    toc: Vec<(String, String)>,
-    figures: usize,
-}
-
-impl Html {
-    fn section(&mut self, id: &str, title: &str) {
-        self.toc.push((id.into(), title.into()));
-        let _ = writeln!(self.body, "<h2 id=\"{id}\">{}</h2>", esc(title));
-    }
-    fn p(&mut self, text: &str) {
-        let _ = writeln!(self.body, "<p>{}</p>", esc(text));
-    }
-    fn figure(&mut self, svg: &str, caption: &str) {
-        self.figures += 1;
-        // Inline SVG: strip any XML prolog.
-        let svg = svg.find("<svg").map(|k| &svg[k..]).unwrap_or(svg);
-        let _ = writeln!(
-            self.body,
-            "<figure class=\"fig\">{svg}<figcaption>Figure {}: {}</figcaption></figure>",
-            self.figures,
-            esc(caption)
-        );
-    }
-    fn table(&mut self, head: &[&str], rows: &[Vec<String>]) {
-        self.body.push_str("<table><thead><tr>");
-        for h in head {
-            let _ = write!(self.body, "<th>{}</th>", esc(h));
-        }
-        self.body.push_str("</tr></thead><tbody>\n");
-        for r in rows {
-            self.body.push_str("<tr>");
-            for c in r {
-                let _ = write!(self.body, "<td>{}</td>", esc(c));
-            }
-            self.body.push_str("</tr>\n");
-        }
-        self.body.push_str("</tbody></table>\n");
-    }
-    fn finish(&self, title: &str) -> String {
-        let toc: String = self
-            .toc
-            .iter()
-            .map(|(id, t)| format!("<li><a href=\"#{id}\">{}</a></li>", esc(t)))
-            .collect();
-        format!(
-            "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>\
-body{{font-family:sans-serif;max-width:980px;margin:2em auto;padding:0 1em;color:#222}}\
-table{{border-collapse:collapse;margin:1em 0;font-size:0.9em}}td,th{{border:1px solid #bbb;padding:3px 8px;text-align:right}}\
-th{{background:#eef}}td:first-child,th:first-child{{text-align:left}}figure.fig{{margin:1.5em 0}}figure.fig svg{{max-width:100%;height:auto}}\
-figcaption{{font-size:0.9em;color:#555}}h2{{border-bottom:1px solid #ccc;margin-top:2em}}</style></head>\n\
-<body><h1>{t}</h1><nav><ol>{toc}</ol></nav>\n{body}</body></html>\n",
-            t = esc(title),
-            body = self.body
-        )
-    }
-}
-
-fn f(v: f64, d: usize) -> String {
-    format!("{v:.d$}")
 }
 
 /// Run `phsv report`.
