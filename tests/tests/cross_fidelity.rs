@@ -74,7 +74,7 @@ fn linear_table_drives_the_valve_like_the_law() {
 #[test]
 fn fitted_hysteresis_widens_the_valve_loop() {
     use phsv_fit::data::{Columns, Preprocess, read};
-    use phsv_fit::fitter::{Model, Problem, fit, thesis_specs};
+    use phsv_fit::fitter::{Problem, fit};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../shared/data/piezo_micromanipulator_yan9a/Model_Vi_Do.csv");
     let cols = Columns {
@@ -88,15 +88,7 @@ fn fitted_hysteresis_widens_the_valve_loop() {
     }
     .apply(&read(&path, &cols, None).unwrap())
     .unwrap();
-    let r = fit(&Problem {
-        model: Model::Thesis,
-        params: thesis_specs(std::slice::from_ref(&l)),
-        loops: vec![l],
-        swarm: (30, 60),
-        local: (4000, 1e-14),
-        seed: 11,
-    })
-    .unwrap();
+    let r = fit(&Problem::thesis(vec![l], 4000)).unwrap();
     let sets = [
         format!("hysteresis.alpha={}", r.values[1]),
         format!("hysteresis.beta={}", r.values[2]),

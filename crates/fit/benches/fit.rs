@@ -29,7 +29,7 @@ criterion_group!(benches, bench);
 
 fn bench_full(c: &mut Criterion) {
     use phsv_fit::data::{Columns, Preprocess, read};
-    use phsv_fit::fitter::{Model, Problem, fit, thesis_specs};
+    use phsv_fit::fitter::{Problem, fit};
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/piezo_micromanipulator_yan9a/Model_Vi_Do.csv");
     let cols = Columns {
@@ -43,14 +43,7 @@ fn bench_full(c: &mut Criterion) {
     }
     .apply(&read(&path, &cols, None).unwrap())
     .unwrap();
-    let problem = Problem {
-        model: Model::Thesis,
-        params: thesis_specs(std::slice::from_ref(&l)),
-        loops: vec![l],
-        swarm: (30, 60),
-        local: (4000, 1e-14),
-        seed: 11,
-    };
+    let problem = Problem::thesis(vec![l], 4000);
     let mut g = c.benchmark_group("fit");
     g.sample_size(10);
     g.bench_function("full_fit_yan9a", |b| {

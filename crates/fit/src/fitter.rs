@@ -108,6 +108,19 @@ pub struct Problem {
 }
 
 impl Problem {
+    /// The thesis-form fit of `loops` with the default search box ([`thesis_specs`]),
+    /// a 30-particle, 60-iteration swarm and at most `max_iters` Nelder–Mead iterations.
+    pub fn thesis(loops: Vec<Loop>, max_iters: u64) -> Self {
+        Self {
+            model: Model::Thesis,
+            params: thesis_specs(&loops),
+            loops,
+            swarm: (30, 60),
+            local: (max_iters, 1e-14),
+            seed: 11,
+        }
+    }
+
     fn free(&self) -> Vec<usize> {
         (0..self.params.len())
             .filter(|&k| !self.params[k].fixed)

@@ -220,9 +220,10 @@ impl General {
     /// Simulate from rest on samples `u` at step `dt` with `substeps` Runge–Kutta steps
     /// per sample (input interpolated by Catmull–Rom); output at the samples.
     pub fn simulate(&self, u: &[f64], dt: f64, substeps: usize) -> Vec<f64> {
-        let fine = upsample_cubic(u, 2 * substeps);
-        let (y, _) = self.simulate_fine(&fine, dt / substeps as f64, [0.0; 3]);
-        y.into_iter().step_by(substeps).collect()
+        self.simulate_substeps(u, dt, substeps)
+            .into_iter()
+            .step_by(substeps)
+            .collect()
     }
 
     /// Like [`Self::simulate`] but returning the response at every sub-step (for a

@@ -3,7 +3,7 @@
 
 use phsv_fit::FitError;
 use phsv_fit::data::{Columns, Loop, Preprocess, read};
-use phsv_fit::fitter::{Model, Problem, evaluate, fit, thesis_specs};
+use phsv_fit::fitter::{Model, Problem, evaluate, fit};
 use phsv_fit::models::Thesis;
 use std::path::Path;
 
@@ -14,14 +14,7 @@ fn shared(p: &str) -> std::path::PathBuf {
 }
 
 fn problem(loops: Vec<Loop>) -> Problem {
-    Problem {
-        model: Model::Thesis,
-        params: thesis_specs(&loops),
-        loops,
-        swarm: (30, 60),
-        local: (4000, 1e-14),
-        seed: 11,
-    }
+    Problem::thesis(loops, 4000)
 }
 
 /// A deterministic pseudo-random normal sequence (Box–Muller on an LCG).

@@ -196,7 +196,13 @@ pub fn run(a: &Args) -> Result<()> {
     // The parameter-file fragment the valve model reads (thesis form only).
     let fragment = match model {
         Model::Thesis => {
-            let s = r.output_scale_note(&a.output_scale);
+            let s = format!(
+                "d_v = {:e} output units per input unit{}; alpha, beta, gamma as fitted; set hysteresis.d_v for the deflector in m/V (default k1)",
+                r.values[0],
+                a.output_scale
+                    .map(|s| format!(" (output scaled by {s})"))
+                    .unwrap_or_default()
+            );
             Some(format!(
                 "# Bouc-Wen (Eq 64) fitted by phsv fit to {}\n# {s}\n[hysteresis]\nmodel = \"bouc-wen\"\nalpha = {:e}\nbeta = {:e}\ngamma = {:e}\n",
                 a.data.display(),
@@ -304,20 +310,4 @@ pub fn run(a: &Args) -> Result<()> {
         );
     }
     Ok(())
-}
-
-trait Note {
-    fn output_scale_note(&self, scale: &Option<f64>) -> String;
-}
-
-impl Note for fitter::FitResult {
-    fn output_scale_note(&self, scale: &Option<f64>) -> String {
-        format!(
-            "d_v = {:e} output units per input unit{}; alpha, beta, gamma as fitted; set hysteresis.d_v for the deflector in m/V (default k1)",
-            self.values[0],
-            scale
-                .map(|s| format!(" (output scaled by {s})"))
-                .unwrap_or_default()
-        )
-    }
 }

@@ -14,8 +14,7 @@ use crate::plot::{self, Axes, Series};
 use anyhow::{Context, Result};
 use phsv_beam::Derived;
 use phsv_io::h5;
-use phsv_params::thesis::{self, Kind, Reference};
-use phsv_params::{BAR, Source, ValveParams};
+use phsv_params::BAR;
 use phsv_valve::linear;
 use phsv_valve::response::{self, BodePoint};
 use phsv_valve::tradeoff::{Grid, TradeoffBase};
@@ -23,7 +22,9 @@ use serde_json::json;
 use std::path::Path;
 
 mod html;
+mod prototype;
 use html::{Html, f};
+use prototype::prototype;
 
 /// Arguments of `phsv report`.
 #[derive(Debug, clap::Args)]
@@ -42,22 +43,6 @@ pub struct Args {
     /// Time column of the measured loop.
     #[arg(long, default_value = "t_s")]
     pub time_column: String,
-}
-
-/// Which thesis prototype a parameter set is, if any.
-fn prototype(p: &ValveParams) -> Option<(&'static str, &'static [Reference])> {
-    let is = |name: &str| {
-        phsv_params::load(&Source::Preset(name.into()), &[])
-            .map(|q| &q == p)
-            .unwrap_or(false)
-    };
-    if is("mark1") {
-        Some(("Mark-1", thesis::MARK1))
-    } else if is("mark2") {
-        Some(("Mark-2", thesis::MARK2))
-    } else {
-        None
-    }
 }
 
 /// Run `phsv report`.
@@ -489,71 +474,8 @@ pub fn run(a: &Args) -> Result<()> {
     // 8. Thesis comparison.
     pb.set_message("thesis comparison");
     if let Some((proto_name, refs)) = proto {
-        html.section(
-            "thesis",
-            &format!("{proto_name}: this model vs the thesis model vs the measured prototypes"),
-        );
-        let value = |r: &Reference| -> Result<f64> {
-            let find = |bar: f64, v: f64| {
-                curves
-                    .iter()
-                    .find(|c| (c.0 - bar).abs() < 1e-6 && (c.1 - v).abs() < 1e-9)
-                    .map(|c| &c.2)
-            };
-            Ok(match r.kind {
-                Kind::Bandwidth => find(r.pressure_bar, r.amplitude)
-                    .map(|c| c.bandwidth.bandwidth_3db_hz)
-                    .unwrap_or(f64::NAN),
-                Kind::Phase90 => find(r.pressure_bar, r.amplitude)
-                    .map(|c| c.bandwidth.phase_90_hz)
-                    .unwrap_or(f64::NAN),
-                Kind::Gain => find(r.pressure_bar, r.amplitude)
-                    .map(|c| c.bandwidth.low_frequency_gain * 1e3)
-                    .unwrap_or(f64::NAN),
-                Kind::Step => response::step(&m, r.amplitude, 0.05)?.steady_state * 1e3,
-                Kind::Stroke => response::hysteresis_loop(&m, r.amplitude, 1.0)?.stroke * 1e3,
-            })
-        };
-        let mut rows = vec![];
-        let mut cmp = vec![];
-        for r in refs {
-            let v = value(r)?;
-            let th = r
-                .thesis_model
-                .map(|t| format!("{t} ({:+.1} %)", percent(v, t)))
-                .unwrap_or_else(|| "-".into());
-            let meas = if r.measured.is_empty() {
-                "-".into()
-            } else {
-                r.measured
-                    .iter()
-                    .map(|(n, x)| format!("{n} {x} ({:+.1} %)", percent(v, *x)))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            };
-            rows.push(vec![
-                r.quantity.to_string(),
-                r.unit.to_string(),
-                format!("{v:.4}"),
-                th,
-                meas,
-                r.source.to_string(),
-            ]);
-            cmp.push(json!({"quantity": r.quantity, "unit": r.unit, "model": v, "thesis_model": r.thesis_model, "measured": r.measured.iter().map(|(n, x)| json!({"prototype": n, "value": x})).collect::<Vec<_>>(), "source": r.source}));
-        }
-        html.table(
-            &[
-                "quantity",
-                "unit",
-                "this model",
-                "thesis model (this vs it)",
-                "measured (this vs it)",
-                "source",
-            ],
-            &rows,
-        );
-        html.p("Percentages are this model's difference from each reference. The thesis model misses the measured 70 bar drop of the Mark-1 prototypes (pressure losses upstream of the control ports, neglected in both models).");
-        summary["thesis_comparison"] = json!(cmp);
+        summary["thesis_comparison"] =
+            prototype::comparison(&mut html, proto_name, refs, &curves, &m, &stp)?;
     }
     pb.inc(1);
 
@@ -561,7 +483,7 @@ pub fn run(a: &Args) -> Result<()> {
     if let Some(path) = &a.measured {
         pb.set_message("Bouc-Wen fit");
         use phsv_fit::data::{Columns, Preprocess, read};
-        use phsv_fit::fitter::{Model, Problem, fit, thesis_specs};
+        use phsv_fit::fitter::{Model, Problem, fit};
         let cols = Columns {
             input: a.input_column.clone(),
             output: a.output_column.clone(),
@@ -572,14 +494,7 @@ pub fn run(a: &Args) -> Result<()> {
             ..Default::default()
         }
         .apply(&read(path, &cols, None)?)?;
-        let r = fit(&Problem {
-            model: Model::Thesis,
-            params: thesis_specs(std::slice::from_ref(&l)),
-            loops: vec![l.clone()],
-            swarm: (30, 60),
-            local: (4000, 1e-14),
-            seed: 11,
-        })?;
+        let r = fit(&Problem::thesis(vec![l.clone()], 4000))?;
         html.section("fit", &format!("Bouc-Wen fit to {}", path.display()));
         let rows: Vec<Vec<String>> = r
             .names

@@ -110,13 +110,13 @@ struct Rows {
     nonlinear: Option<Vec<Vec<f64>>>,
 }
 
-fn write_grid(path: &Path, g: &Grid, base: &TradeoffBase, supply: f64, rows: &Rows) -> Result<()> {
+fn write_grid(path: &Path, g: &Grid, amplitude: f64, supply: f64, rows: &Rows) -> Result<()> {
     let mut w = h5::Writer::new();
     w.attr("", "content", "phsv tradeoff grid (Eqs 138, 140)");
     w.vector("length_ratio", &g.length_ratios, "1");
     w.vector("stiffness_ratio", &g.stiffness_ratios, "1");
     w.vector("guide_ratio", &[g.guide_ratio], "1");
-    w.vector("amplitude", &[base.amplitude], "V");
+    w.vector("amplitude", &[amplitude], "V");
     w.vector("supply_pressure", &[supply], "Pa");
     w.vector(
         "rows",
@@ -389,14 +389,14 @@ pub fn run(a: &Args) -> Result<()> {
         write_grid(
             &partial,
             &g,
-            &base,
+            a.amplitude,
             p.operating.supply_pressure,
             &sorted(&done),
         )?;
     }
     pb.finish_and_clear();
     let done = sorted(&done);
-    write_grid(&out, &g, &base, p.operating.supply_pressure, &done)?;
+    write_grid(&out, &g, a.amplitude, p.operating.supply_pressure, &done)?;
     std::fs::remove_file(&partial).ok();
     let mut figures = vec![];
     if sn == 1 {
@@ -534,21 +534,13 @@ pub fn run_merge(a: &MergeArgs) -> Result<()> {
         stiffness_ratios: first.kr.clone(),
         guide_ratio: first.scalars[0],
     };
-    let base = TradeoffBase {
-        assembly: phsv_beam::Assembly {
-            bimorph_length: 0.0,
-            bimorph_stiffness: 0.0,
-            curvature_per_volt: 0.0,
-            guide_length: 0.0,
-            wire_length: 0.0,
-            wire_stiffness: 0.0,
-        },
-        flow_gain: 0.0,
-        spool_area: 0.0,
-        flow_force_stiffness: 0.0,
-        amplitude: first.scalars[1],
-    };
-    write_grid(&a.output, &g, &base, first.scalars[2], &sorted(&all))?;
+    write_grid(
+        &a.output,
+        &g,
+        first.scalars[1],
+        first.scalars[2],
+        &sorted(&all),
+    )?;
     if a.json {
         return print_json(
             &json!({"output": a.output, "shards": a.inputs.len(), "rows": g.rows()}),
