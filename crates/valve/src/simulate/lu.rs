@@ -3,9 +3,13 @@
 //! solver, so a solve is a fully unrolled forward and back substitution with no heap, no
 //! dynamic dimension checks and no per-call bookkeeping.
 //!
-//! The arithmetic is that of diffsol's default `NalgebraLU` (nalgebra's partial-pivoting
-//! elimination and its column-oriented triangular solves), operation for operation, so the
-//! integrator takes exactly the same steps with either.
+//! The elimination is that of diffsol's default `NalgebraLU` (nalgebra's partial-pivoting
+//! LU), operation for operation: the same pivots and the same factors. The solve is its
+//! column-oriented forward and back substitution, except that the back substitution
+//! multiplies by reciprocal pivots stored with the factors instead of dividing by the
+//! pivots: the divisions sat one after another on the Newton iteration's critical path
+//! and took a fifth of the stepper's time (issue 18). Solutions therefore agree with
+//! nalgebra's to rounding, not bit for bit.
 //!
 //! The kernels index their fixed-size arrays by position; a pivot is zero exactly.
 #![allow(clippy::float_cmp, clippy::needless_range_loop)]
@@ -22,6 +26,8 @@ use diffsol_la::error::LinearSolverError;
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct DenseLu<const N: usize> {
     lu: [[f64; N]; N],
+    /// `1 / U_ii`: the back substitution multiplies instead of dividing.
+    inv_diag: [f64; N],
     /// `swaps[i]` is the row exchanged with row `i` at step `i` (`i` itself for none).
     swaps: [usize; N],
     /// The row swaps composed: row `i` of `P b` is `b[perm[i]]`.
@@ -34,6 +40,7 @@ impl<const N: usize> Default for DenseLu<N> {
     fn default() -> Self {
         Self {
             lu: [[0.0; N]; N],
+            inv_diag: [0.0; N],
             swaps: std::array::from_fn(|i| i),
             perm: std::array::from_fn(|i| i),
             singular: true,
@@ -87,6 +94,7 @@ impl<const N: usize> DenseLu<N> {
         }
         self.perm = perm;
         self.singular = (0..N).any(|i| lu[i][i] == 0.0);
+        self.inv_diag = std::array::from_fn(|i| 1.0 / lu[i][i]);
     }
 
     /// Solve `A x = b` in place; `false` on a zero pivot.
@@ -104,7 +112,7 @@ impl<const N: usize> DenseLu<N> {
             }
         }
         for i in (0..N).rev() {
-            let coeff = x[i] / lu[i][i];
+            let coeff = x[i] * self.inv_diag[i];
             x[i] = coeff;
             for r in 0..i {
                 x[r] += -coeff * lu[i][r];
@@ -255,10 +263,10 @@ mod tests {
         Dense(NalgebraMat::from_vec(7, 7, v, NalgebraContext::default()))
     }
 
-    /// Same factors and solutions as diffsol's default LU, bit for bit, so the integrator
-    /// takes exactly the same steps (pivoting included: a zero first entry forces a swap).
+    /// The solutions of diffsol's default LU to rounding (pivoting included: a zero first
+    /// entry forces a swap), and a backward error at rounding level.
     #[test]
-    fn matches_nalgebra_lu_bit_for_bit() {
+    fn matches_nalgebra_lu() {
         for seed in 0..200 {
             let op = matrix(seed, seed % 3 == 0);
             let mut small = SmallLu::<7>::default();
@@ -274,7 +282,13 @@ mod tests {
             let mut y = x.clone();
             small.solve_in_place(&mut x).unwrap();
             big.solve_in_place(&mut y).unwrap();
-            assert_eq!(x.clone_as_vec(), y.clone_as_vec(), "seed {seed}");
+            // Only the back substitution's reciprocal pivots differ from nalgebra's: a
+            // rounding of each pivot's reciprocal (half an ulp), carried through seven rows.
+            let (xs, ys) = (x.clone_as_vec(), y.clone_as_vec());
+            let ymax = ys.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in xs.iter().zip(&ys) {
+                assert!((a - b).abs() <= 1e-12 * ymax, "seed {seed}: {a} vs {b}");
+            }
             // A x = b to rounding: a normwise backward error within 7 eps (up to a growth
             // factor of 64 = 2^(n-1), the bound of partial pivoting).
             let xs = x.clone_as_vec();
