@@ -2,7 +2,7 @@
 //! per case, the table files (HDF5, CSV, SVG) and the `K_ff` comparison.
 
 use super::TableOpts;
-use crate::common::{print_json, write_atomic};
+use crate::common::{print_json, progress_bar, write_atomic};
 use anyhow::{Context, Result};
 use phsv_cfd::CaseResult;
 use phsv_cfd::run::{OpenFoam, Origin};
@@ -14,22 +14,6 @@ use phsv_report::plot::{self, Axes, Series};
 use serde_json::json;
 use std::path::Path;
 
-/// A progress bar with an ETA.
-pub(super) fn bar(len: usize, msg: &str, show: bool) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let pb = indicatif::ProgressBar::new(len as u64);
-    let style = indicatif::ProgressStyle::with_template(
-        "{msg:24} [{bar:40}] {pos}/{len} {elapsed_precise} ETA {eta_precise}",
-    )
-    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-    .progress_chars("=> ");
-    pb.set_style(style);
-    pb.set_message(msg.to_string());
-    pb
-}
-
 /// Run planned cases with a progress bar; print one line per case.
 pub(super) fn run_planned(
     of: &OpenFoam,
@@ -38,7 +22,7 @@ pub(super) fn run_planned(
     show: bool,
     msg: &str,
 ) -> Vec<sweep::Outcome> {
-    let pb = bar(planned.len(), msg, show);
+    let pb = progress_bar(planned.len() as u64, msg, show);
     let on = |e: Event| match e {
         Event::Started(_, dir) => pb.set_message(format!(
             "{msg}: {}",

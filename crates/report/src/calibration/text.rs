@@ -1,0 +1,125 @@
+//! The readable summary of a calibration (what `phsv calibrate` prints).
+
+use phsv_calibrate::Calibration;
+use phsv_params::BAR;
+
+/// Readable summary of a calibration (what `phsv calibrate` prints).
+pub fn text(c: &Calibration) -> String {
+    let mut s = String::new();
+    let name = c
+        .prototype
+        .clone()
+        .unwrap_or_else(|| c.measurements.clone());
+    s.push_str(&format!(
+        "Calibration of {name}: mechanism {} ({})\n",
+        c.mechanism.name, c.mechanism.description
+    ));
+    for (k, v) in &c.mechanism.settings {
+        s.push_str(&format!("  set {k} = {v}\n"));
+    }
+    for (k, v) in &c.parameters {
+        let se = match c.standard_errors.get(k).copied().flatten() {
+            Some(e) => format!(" ± {e:.3e}"),
+            None => " (not determined)".into(),
+        };
+        let start = c.start.get(k).copied().unwrap_or(f64::NAN);
+        s.push_str(&format!("  {k} = {v:.4e}{se}   (start {start:.3e})\n"));
+    }
+    if c.parameters.len() > 1 {
+        s.push_str("  correlations:");
+        for row in &c.correlations {
+            let r: Vec<String> = row
+                .iter()
+                .map(|x| x.map_or("  -   ".into(), |v| format!("{v:+.3}")))
+                .collect();
+            s.push_str(&format!(" [{}]", r.join(" ")));
+        }
+        s.push('\n');
+    }
+    s.push_str(&format!("  {}\n", c.identifiability.message));
+    s.push_str(&format!(
+        "  solver: {} iterations, {} evaluations, chi^2 {:.4}, {} degrees of freedom ({})\n",
+        c.solver.iterations,
+        c.solver.evaluations,
+        c.solver.chi_square,
+        c.solver.degrees_of_freedom,
+        c.solver.stop
+    ));
+    s.push_str(&format!(
+        "\n  {:<22} {:>8} {:>6} {:>12} {:>12} {:>8} {:>12} {:>8}  fit\n",
+        "point", "bar", "V", "measured", "calibrated", "err %", "uncalibrated", "err %"
+    ));
+    for p in &c.points {
+        s.push_str(&format!(
+            "  {:<22} {:>8.0} {:>6} {:>12.5} {:>12.5} {:>+8.2} {:>12.5} {:>+8.2}  {}\n",
+            p.id,
+            p.supply_pressure_pa / BAR,
+            p.amplitude_v,
+            p.measured,
+            p.calibrated,
+            p.error_percent,
+            p.uncalibrated,
+            p.uncalibrated_error_percent,
+            if p.used_for_fit { "yes" } else { "-" }
+        ));
+    }
+    for cv in &c.curves {
+        s.push_str(&format!(
+            "  curve {:<16} rms weighted residual {:.3} (uncalibrated {:.3}){}\n",
+            cv.id,
+            cv.rms_weighted_residual,
+            cv.uncalibrated_rms_weighted_residual,
+            if cv.used_for_fit { ", fitted" } else { "" }
+        ));
+    }
+    let f = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.2} %"));
+    let sm = &c.summary;
+    s.push_str(&format!(
+        "\n  mean |error|: fitted {} ({} points); predicted {} ({} points; uncalibrated {})\n",
+        f(sm.fit_mean_abs_error_percent),
+        sm.fit_points,
+        f(sm.prediction_mean_abs_error_percent),
+        sm.predicted_points,
+        f(sm.uncalibrated_prediction_mean_abs_error_percent)
+    ));
+    if let Some(l) = &c.leave_one_out {
+        s.push_str(&format!(
+            "\n  leave-one-out (mean |error| {:.2} %):\n",
+            l.mean_abs_error_percent
+        ));
+        for p in &l.points {
+            s.push_str(&format!(
+                "    {:<22} measured {:>10.5} predicted {:>10.5} ({:+.2} %)\n",
+                p.id, p.measured, p.predicted, p.error_percent
+            ));
+        }
+    }
+    if !c.comparison.is_empty() {
+        s.push_str("\n  mechanisms ranked by leave-one-out error:\n");
+        s.push_str(&format!(
+            "    {:>4} {:<30} {:>10} {:>10} {:>10}  parameters\n",
+            "rank", "mechanism", "LOO %", "fit %", "pred. %"
+        ));
+        for r in &c.comparison {
+            let params: Vec<String> = r
+                .parameters
+                .iter()
+                .map(|(k, v)| format!("{k} = {v:.3e}"))
+                .collect();
+            s.push_str(&format!(
+                "    {:>4} {:<30} {:>10} {:>10} {:>10}  {}{}\n",
+                r.rank,
+                r.mechanism,
+                f(r.leave_one_out_mean_abs_error_percent),
+                f(r.fit_mean_abs_error_percent),
+                f(r.prediction_mean_abs_error_percent),
+                params.join(", "),
+                r.failure
+                    .as_ref()
+                    .map(|e| format!(" (failed: {e})"))
+                    .unwrap_or_default()
+            ));
+        }
+    }
+    s
+}
