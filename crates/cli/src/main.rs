@@ -16,7 +16,10 @@ struct Cli {
     command: Command,
 }
 
+/// Each command's arguments are built only when that command runs (`defer`): building all
+/// eighteen took about 0.3 ms of every run (issue 18).
 #[derive(Debug, Subcommand)]
+#[command(defer = true)]
 enum Command {
     /// The main job: every fidelity level of one valve as an HTML report, HDF5 and JSON.
     Report(cmd::report::Args),
@@ -85,5 +88,16 @@ fn main() -> std::process::ExitCode {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// clap's own consistency checks of every command, deferred arguments included (a
+    /// deferred command is only built when it runs, so nothing else would check it).
+    #[test]
+    fn every_command_line_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
     }
 }

@@ -1,6 +1,8 @@
 //! `phsv simulate`, `phsv step`, `phsv bode`, `phsv loop`: the nonlinear valve model.
 
-use crate::common::{Common, model, print_json, progress_bar, write_atomic, write_data};
+use crate::common::{
+    Common, model, print_json, progress_bar, write_atomic, write_data, write_files,
+};
 use anyhow::{Result, bail};
 use phsv_params::BAR;
 use phsv_report::{figures, figures_bode, json as report_json};
@@ -83,20 +85,20 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     }
     let refs: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
     let csv_path = a.common.out.join("simulate.csv");
-    write_atomic(
-        &csv_path,
-        phsv_io::csv_table::format(&names, &refs).as_bytes(),
-    )?;
-    let mut h5 = phsv_io::h5::Writer::new();
-    h5.attr("", "source", &a.common.source_name());
-    for ((n, u), c) in names.iter().zip(units).zip(&cols) {
-        h5.vector(&format!("timeseries/{n}"), c, u);
-    }
     let h5_path = a.common.out.join("simulate.h5");
-    write_atomic(&h5_path, &h5.to_bytes()?)?;
-    let svg = figures::simulation(&tr.t, &cols[4], &cols[2], &cols[6], &cols[7])?;
     let svg_path = a.common.out.join("simulate.svg");
-    write_atomic(&svg_path, svg.as_bytes())?;
+    let csv = || Ok(phsv_io::csv_table::format(&names, &refs).into_bytes());
+    let h5 = || {
+        let mut h5 = phsv_io::h5::Writer::new();
+        h5.attr("", "source", &a.common.source_name());
+        for ((n, u), c) in names.iter().zip(units).zip(&cols) {
+            h5.vector(&format!("timeseries/{n}"), c, u);
+        }
+        Ok(h5.to_bytes()?)
+    };
+    let svg =
+        || Ok(figures::simulation(&tr.t, &cols[4], &cols[2], &cols[6], &cols[7])?.into_bytes());
+    write_files(&[(&csv_path, &csv), (&h5_path, &h5), (&svg_path, &svg)])?;
     let xs = tr.component(idx::XS);
     let peak = xs.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if a.common.json {

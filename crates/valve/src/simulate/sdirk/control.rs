@@ -201,6 +201,18 @@ pub(crate) fn weighted_norm<const N: usize>(x: &[f64; N], scale: &[f64; N]) -> f
     norm / N as f64
 }
 
+/// [`weighted_norm`] by multiplications with the weights' reciprocals `1 / scale_i` (the
+/// fixed-size stepper's own arithmetic: equal to rounding, without the divisions).
+#[inline]
+pub(crate) fn reciprocal_weighted_norm<const N: usize>(x: &[f64; N], inv_scale: &[f64; N]) -> f64 {
+    let mut norm = 0.0;
+    for i in 0..N {
+        let term = x[i] * inv_scale[i];
+        norm += term * term;
+    }
+    norm * (1.0 / N as f64)
+}
+
 /// The weighted mean square `sum_i (x_i / (|y_i| rtol + atol_i))^2 / N` (diffsol's
 /// `squared_norm`).
 #[inline]

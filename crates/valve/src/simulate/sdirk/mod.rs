@@ -11,9 +11,11 @@
 //! [`Predictor::Diffsol`] it takes exactly the steps diffsol takes (the unit tests compare
 //! every statistic and every state bit for bit).
 //!
-//! The one departure, the default, is where each stage's Newton iteration starts
-//! ([`Predictor::Extrapolated`]): about a fifth fewer Newton iterations at the same
-//! accuracy against a tight-tolerance reference (issue 18).
+//! The default ([`Predictor::Extrapolated`]) departs from diffsol twice (issue 18): where
+//! each stage's Newton iteration starts (about a fifth fewer Newton iterations at the same
+//! accuracy against a tight-tolerance reference), and error norms that multiply by the
+//! weights' reciprocals instead of dividing by the weights (equal to rounding; 5–8 %
+//! faster, the divisions sat on the Newton iteration's critical path).
 //!
 //! Exact float comparisons are diffsol's (a step size equal to the one the Newton matrix
 //! was made for, structural zeros of a tableau, a controller factor of exactly one), and
@@ -26,7 +28,8 @@ mod tableau;
 
 use super::lu::DenseLu;
 use control::{
-    Cause, Convergence, Limits, Schedule, Status, error_scale, initial_step, weighted_norm,
+    Cause, Convergence, Limits, Schedule, Status, error_scale, initial_step,
+    reciprocal_weighted_norm, weighted_norm,
 };
 use diffsol::error::OdeSolverError;
 use diffsol::{DiffsolError, OdeSolverOptions, Tableau};
@@ -50,18 +53,20 @@ pub(crate) struct Statistics {
     pub linear_solver_setups: usize,
 }
 
-/// How a stage's Newton iteration starts.
+/// How a stage's Newton iteration starts (and which arithmetic the error norms use).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Predictor {
     /// diffsol's: the first implicit stage from `h f(y_n)`, each later one from the two
     /// increments before it, `(1 + c) k_{i-1} - c k_{i-2}` with
-    /// `c = (c_i - c_{i-2}) / (c_{i-1} - c_{i-2})` (kept to test against diffsol).
+    /// `c = (c_i - c_{i-2}) / (c_{i-1} - c_{i-2})`; and diffsol's norms, which divide by
+    /// the error weights (kept to test against diffsol bit for bit).
     #[cfg_attr(not(test), allow(dead_code))]
     Diffsol,
     /// The first implicit stage from the derivative extrapolated linearly from the last two
     /// accepted states, `h (f_n + c_1 h (f_n - f_{n-1}) / h_{n-1})`; each later one from the
     /// polynomial in `c` through all the step's increments before it. Both follow the
     /// solution to higher order than diffsol's, so more stages converge in one iteration.
+    /// The norms multiply by the weights' reciprocals (equal to rounding).
     Extrapolated,
 }
 
@@ -86,8 +91,10 @@ pub(crate) struct Sdirk<'s, S: System<N>, const N: usize> {
     /// before the first), for the first stage's [`Predictor::Extrapolated`].
     dy_prev: [f64; N],
     h_prev: f64,
-    /// The error weights' denominators `|y_i| rtol + atol_i` at the accepted state.
+    /// The error weights' denominators `|y_i| rtol + atol_i` at the accepted state, and
+    /// their reciprocals.
     scale: [f64; N],
+    inv_scale: [f64; N],
     // The accepted state.
     t: f64,
     h: f64,
@@ -163,6 +170,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             rtol,
             atol,
             scale: error_scale(&y0, &atol, rtol),
+            inv_scale: error_scale(&y0, &atol, rtol).map(|s| 1.0 / s),
             predictor,
             dy_prev: dy,
             h_prev: 0.0,
@@ -207,6 +215,17 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     /// Statistics so far.
     pub(crate) fn statistics(&self) -> Statistics {
         self.stats
+    }
+
+    /// The weighted mean square of `x` at the accepted state: diffsol's divisions by the
+    /// weights with [`Predictor::Diffsol`], otherwise multiplications by their reciprocals
+    /// (the divisions sat on the Newton iteration's critical path; issue 18).
+    #[inline(always)]
+    fn norm(&self, x: &[f64; N]) -> f64 {
+        match self.predictor {
+            Predictor::Diffsol => weighted_norm(x, &self.scale),
+            Predictor::Extrapolated => reciprocal_weighted_norm(x, &self.inv_scale),
+        }
     }
 
     /// The Newton matrix `I - gamma h J` for the operator's `h`, factored.
@@ -339,7 +358,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             for r in 0..N {
                 x[r] -= delta[r];
             }
-            let norm = weighted_norm(&delta, &self.scale).sqrt();
+            let norm = self.norm(&delta).sqrt();
             match self.conv.check_new_iteration(norm) {
                 Status::Continue => continue,
                 Status::Converged => {
@@ -423,7 +442,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
                     diffsol_la::error::LinearSolverError::LuSolveFailed,
                 )));
             }
-            let error = weighted_norm(&e, &self.scale);
+            let error = self.norm(&e);
             let max_iter = self.conv.max_iter as f64;
             let safety_factor = (2.0 * max_iter + 1.0) / (2.0 * max_iter + self.conv.niter as f64);
             let factor = self
@@ -465,6 +484,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
         self.h = new_h;
         self.y = self.work_y;
         self.scale = error_scale(&self.y, &self.atol, self.rtol);
+        self.inv_scale = self.scale.map(|s| 1.0 / s);
         self.dy_prev = self.dy;
         self.h_prev = h;
         for r in 0..N {
