@@ -122,6 +122,37 @@ impl<const N: usize> DenseLu<N> {
         true
     }
 
+    /// The inverse of the factored matrix (`None` on a zero pivot): `A^-1 = U^-1 L^-1 P`,
+    /// the N solves of the unit vectors done side by side, so that their substitution
+    /// chains overlap.
+    pub(crate) fn inverse(&self) -> Option<Inverse<N>> {
+        if self.singular {
+            return None;
+        }
+        let lu = &self.lu;
+        // Column c of P I: the unit vector e_k with perm[k] = c.
+        let mut x: [[f64; N]; N] =
+            std::array::from_fn(|c| std::array::from_fn(|i| f64::from(self.perm[i] == c)));
+        for i in 0..N.saturating_sub(1) {
+            for col in x.iter_mut() {
+                let coeff = col[i];
+                for r in i + 1..N {
+                    col[r] += -coeff * lu[i][r];
+                }
+            }
+        }
+        for i in (0..N).rev() {
+            for col in x.iter_mut() {
+                let coeff = col[i] * self.inv_diag[i];
+                col[i] = coeff;
+                for r in 0..i {
+                    col[r] += -coeff * lu[i][r];
+                }
+            }
+        }
+        Some(Inverse { cols: x })
+    }
+
     /// Solve `A^T x = b` in place: `U^T z = b`, `L^T w = z`, then undo the swaps.
     pub(crate) fn solve_transpose(&self, b: &mut [f64; N]) -> bool {
         let lu = &self.lu;
@@ -141,6 +172,40 @@ impl<const N: usize> DenseLu<N> {
             b.swap(i, p);
         }
         true
+    }
+}
+
+/// The inverse of an `N × N` matrix, column by column (`cols[c][r]`), from [`DenseLu`].
+///
+/// A solve is one matrix–vector product, N independent sums, where the substitutions of
+/// [`DenseLu::solve`] form one dependency chain of 2N − 1 multiply-adds: the chain a
+/// Newton iteration waits on (issue 18). The two agree to a few units of rounding times
+/// the matrix's condition number; an explicit inverse is not backward stable, which a
+/// Newton correction (itself made with an outdated Jacobian) does not need.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Inverse<const N: usize> {
+    cols: [[f64; N]; N],
+}
+
+impl<const N: usize> Default for Inverse<N> {
+    fn default() -> Self {
+        Self {
+            cols: [[f64::NAN; N]; N],
+        }
+    }
+}
+
+impl<const N: usize> Inverse<N> {
+    /// `A^-1 b`.
+    #[inline(always)]
+    pub(crate) fn apply(&self, b: &[f64; N]) -> [f64; N] {
+        let mut x = [0.0; N];
+        for (col, &bc) in self.cols.iter().zip(b) {
+            for r in 0..N {
+                x[r] += col[r] * bc;
+            }
+        }
+        x
     }
 }
 
@@ -309,6 +374,55 @@ mod tests {
                 assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-9), "{a} vs {b}");
             }
         }
+    }
+
+    /// The inverse solves as the substitutions do, to rounding times the condition number
+    /// (the forward-error bound of both), on the same matrices spanning nine decades with
+    /// and without a forced swap; `A A^-1 = I` to the same order; no inverse of a
+    /// singular matrix.
+    #[test]
+    fn inverse_solves_as_the_substitutions_do() {
+        let inf_norm = |rows: &dyn Fn(usize, usize) -> f64| {
+            (0..7)
+                .map(|i| (0..7).map(|j| rows(i, j).abs()).sum::<f64>())
+                .fold(0.0f64, f64::max)
+        };
+        for seed in 0..200 {
+            let op = matrix(seed, seed % 3 == 0);
+            let a = |i: usize, j: usize| op.0.get_index(i, j);
+            let cols: [[f64; 7]; 7] = std::array::from_fn(|j| std::array::from_fn(|i| a(i, j)));
+            let mut lu = DenseLu::<7>::default();
+            lu.factor(&cols);
+            let inv = lu.inverse().unwrap();
+            let ainv = |i: usize, j: usize| inv.cols[j][i];
+            let cond = inf_norm(&a) * inf_norm(&ainv);
+            let tol = 64.0 * 7.0 * f64::EPSILON * cond;
+            let b: [f64; 7] = std::array::from_fn(|i| (i as f64 - 2.5) * 1e3f64.powi(i as i32 % 3));
+            let mut x = b;
+            assert!(lu.solve(&mut x));
+            let y = inv.apply(&b);
+            let xmax = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (p, q) in x.iter().zip(&y) {
+                assert!(
+                    (p - q).abs() <= tol * xmax,
+                    "seed {seed}: {p} vs {q}, cond {cond:e}"
+                );
+            }
+            for i in 0..7 {
+                for j in 0..7 {
+                    let e: f64 = (0..7).map(|k| a(i, k) * ainv(k, j)).sum();
+                    let want = if i == j { 1.0 } else { 0.0 };
+                    assert!(
+                        (e - want).abs() <= tol,
+                        "seed {seed}: (A A^-1)[{i}][{j}] = {e}"
+                    );
+                }
+            }
+        }
+        let mut lu = DenseLu::<7>::default();
+        assert!(lu.inverse().is_none(), "unfactored");
+        lu.factor(&[[0.0; 7]; 7]);
+        assert!(lu.inverse().is_none(), "singular");
     }
 
     /// A singular matrix and a solve before any factorisation fail instead of returning

@@ -22,7 +22,7 @@ use diffsol::{DiffsolError, NalgebraMat, OdeBuilder, Tableau};
 use equations::ValveEquations;
 use phsv_params::SolverMethod;
 use phsv_params::display::Num;
-use sdirk::{Predictor, Sdirk};
+use sdirk::{Sdirk, Variant};
 use serde::Serialize;
 use stepper::{Generic, Stepper};
 
@@ -152,7 +152,7 @@ pub fn simulate(
     input: &Input,
     opts: &SimOptions,
 ) -> Result<Trajectory, ValveError> {
-    simulate_with(model, input, opts, Backend::Fixed(Predictor::Extrapolated))
+    simulate_with(model, input, opts, Backend::Fixed(Variant::Fast))
 }
 
 fn simulate_with(
@@ -201,7 +201,7 @@ fn simulate_with(
         eqn: &problem.eqn,
         solver: &model.params().solver,
     };
-    let fixed = |tableau: Tableau<f64>, predictor| {
+    let fixed = |tableau: Tableau<f64>, variant| {
         Sdirk::<_, NSTATES>::new(
             &problem.eqn,
             &tableau,
@@ -211,7 +211,7 @@ fn simulate_with(
             problem.rtol,
             model.atol(),
             &problem.ode_options,
-            predictor,
+            variant,
         )
     };
     let mut out = match (model.params().solver.method, backend) {
@@ -236,8 +236,8 @@ fn simulate_with(
 /// Which implementation integrates the SDIRK methods.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Backend {
-    /// The fixed-size stepper ([`sdirk`]) with the given stage predictor.
-    Fixed(Predictor),
+    /// The fixed-size stepper ([`sdirk`]), diffsol's algorithm or its faster variant.
+    Fixed(Variant),
     /// diffsol's generic `Sdirk` (the reference the fixed-size stepper is tested against).
     #[cfg_attr(not(test), allow(dead_code))]
     Diffsol,

@@ -1,7 +1,7 @@
 //! The fixed-size SDIRK stepper with diffsol's predictor against diffsol's generic
 //! `Sdirk`: the same steps, the same statistics and the same states, bit for bit.
 
-use super::{Backend, Predictor, SimOptions, simulate_with};
+use super::{Backend, SimOptions, Variant, simulate_with};
 use crate::input::Input;
 use crate::model::ValveModel;
 use phsv_params::{Source, load};
@@ -11,7 +11,7 @@ fn model(sets: &[&str]) -> ValveModel {
 }
 
 fn same(m: &ValveModel, input: &Input, opts: &SimOptions) {
-    let fixed = simulate_with(m, input, opts, Backend::Fixed(Predictor::Diffsol)).unwrap();
+    let fixed = simulate_with(m, input, opts, Backend::Fixed(Variant::Diffsol)).unwrap();
     let generic = simulate_with(m, input, opts, Backend::Diffsol).unwrap();
     assert_eq!(fixed.stats, generic.stats);
     assert!(fixed.stats.steps > 10, "{:?}", fixed.stats);
@@ -79,7 +79,7 @@ fn failures_match() {
         amplitude: 30.0,
         rise: 0.0,
     };
-    let a = simulate_with(&m, &step, &opts, Backend::Fixed(Predictor::Diffsol)).unwrap_err();
+    let a = simulate_with(&m, &step, &opts, Backend::Fixed(Variant::Diffsol)).unwrap_err();
     let b = simulate_with(&m, &step, &opts, Backend::Diffsol).unwrap_err();
     assert_eq!(a.to_string(), b.to_string());
 }

@@ -8,14 +8,15 @@
 //! iteration and its convergence test, the filtered error estimate, the step-size
 //! controller and dead zone, the Jacobian update schedule, the stop-time handling and
 //! the dense output — written operation for operation as diffsol does them, so with
-//! [`Predictor::Diffsol`] it takes exactly the steps diffsol takes (the unit tests compare
+//! [`Variant::Diffsol`] it takes exactly the steps diffsol takes (the unit tests compare
 //! every statistic and every state bit for bit).
 //!
-//! The default ([`Predictor::Extrapolated`]) departs from diffsol twice (issue 18): where
+//! The default ([`Variant::Fast`]) departs from diffsol in three places (issue 18): where
 //! each stage's Newton iteration starts (about a fifth fewer Newton iterations at the same
-//! accuracy against a tight-tolerance reference), and error norms that multiply by the
-//! weights' reciprocals instead of dividing by the weights (equal to rounding; 5–8 %
-//! faster, the divisions sat on the Newton iteration's critical path).
+//! accuracy against a tight-tolerance reference), error norms that multiply by the
+//! weights' reciprocals instead of dividing by the weights (equal to rounding), and Newton
+//! systems solved by an explicit inverse of the Newton matrix. The divisions and the
+//! substitutions were the Newton iteration's critical path.
 //!
 //! Exact float comparisons are diffsol's (a step size equal to the one the Newton matrix
 //! was made for, structural zeros of a tableau, a controller factor of exactly one), and
@@ -26,7 +27,7 @@ mod control;
 mod output;
 mod tableau;
 
-use super::lu::DenseLu;
+use super::lu::{DenseLu, Inverse};
 use control::{
     Cause, Convergence, Limits, Schedule, Status, error_scale, initial_step,
     reciprocal_weighted_norm, weighted_norm,
@@ -53,21 +54,27 @@ pub(crate) struct Statistics {
     pub linear_solver_setups: usize,
 }
 
-/// How a stage's Newton iteration starts (and which arithmetic the error norms use).
+/// diffsol's algorithm step for step, or the stepper's faster variant of it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Predictor {
-    /// diffsol's: the first implicit stage from `h f(y_n)`, each later one from the two
-    /// increments before it, `(1 + c) k_{i-1} - c k_{i-2}` with
-    /// `c = (c_i - c_{i-2}) / (c_{i-1} - c_{i-2})`; and diffsol's norms, which divide by
-    /// the error weights (kept to test against diffsol bit for bit).
+pub(crate) enum Variant {
+    /// diffsol's, operation for operation (kept to test against diffsol bit for bit): the
+    /// first implicit stage from `h f(y_n)`, each later one from the two increments before
+    /// it, `(1 + c) k_{i-1} - c k_{i-2}` with `c = (c_i - c_{i-2}) / (c_{i-1} - c_{i-2})`;
+    /// norms that divide by the error weights; Newton systems solved by the LU's
+    /// substitutions.
     #[cfg_attr(not(test), allow(dead_code))]
     Diffsol,
-    /// The first implicit stage from the derivative extrapolated linearly from the last two
-    /// accepted states, `h (f_n + c_1 h (f_n - f_{n-1}) / h_{n-1})`; each later one from the
-    /// polynomial in `c` through all the step's increments before it. Both follow the
-    /// solution to higher order than diffsol's, so more stages converge in one iteration.
-    /// The norms multiply by the weights' reciprocals (equal to rounding).
-    Extrapolated,
+    /// The default (issue 18):
+    /// * the first implicit stage from the derivative extrapolated linearly from the last
+    ///   two accepted states, `h (f_n + c_1 h (f_n - f_{n-1}) / h_{n-1})`; each later one
+    ///   from the polynomial in `c` through all the step's increments before it. Both
+    ///   follow the solution to higher order than diffsol's, so more stages converge in
+    ///   one iteration;
+    /// * norms that multiply by the weights' reciprocals (equal to rounding);
+    /// * Newton systems solved by the Newton matrix's inverse, made once per
+    ///   factorisation ([`super::super::lu::Inverse`]): one matrix–vector product instead
+    ///   of a chain of substitutions.
+    Fast,
 }
 
 /// Why [`Sdirk::step`] returned.
@@ -86,9 +93,9 @@ pub(crate) struct Sdirk<'s, S: System<N>, const N: usize> {
     limits: Limits,
     rtol: f64,
     atol: [f64; N],
-    predictor: Predictor,
+    variant: Variant,
     /// The derivative at the previous accepted state and the step that followed it (0
-    /// before the first), for the first stage's [`Predictor::Extrapolated`].
+    /// before the first), for the first stage's [`Variant::Fast`].
     dy_prev: [f64; N],
     h_prev: f64,
     /// The error weights' denominators `|y_i| rtol + atol_i` at the accepted state, and
@@ -112,6 +119,8 @@ pub(crate) struct Sdirk<'s, S: System<N>, const N: usize> {
     /// The right-hand-side Jacobian the Newton matrix is made of.
     rhs_jac: [[f64; N]; N],
     lu: DenseLu<N>,
+    /// The Newton matrix's inverse ([`Variant::Fast`]); `None` on a zero pivot.
+    inverse: Option<Inverse<N>>,
     jacobian_set: bool,
     /// The step size of the Newton operator `x - h f(phi + gamma x)`.
     op_h: f64,
@@ -134,7 +143,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
         rtol: f64,
         atol: [f64; N],
         options: &OdeSolverOptions<f64>,
-        predictor: Predictor,
+        variant: Variant,
     ) -> Result<Self, DiffsolError> {
         let k = Coefficients::of(tableau)?;
         let mut dy = [0.0; N];
@@ -171,7 +180,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             atol,
             scale: error_scale(&y0, &atol, rtol),
             inv_scale: error_scale(&y0, &atol, rtol).map(|s| 1.0 / s),
-            predictor,
+            variant,
             dy_prev: dy,
             h_prev: 0.0,
             t: t0,
@@ -186,6 +195,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             work_dy: dy,
             rhs_jac: [[0.0; N]; N],
             lu: DenseLu::default(),
+            inverse: None,
             jacobian_set: false,
             op_h: h,
             conv: Convergence {
@@ -218,13 +228,26 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     }
 
     /// The weighted mean square of `x` at the accepted state: diffsol's divisions by the
-    /// weights with [`Predictor::Diffsol`], otherwise multiplications by their reciprocals
+    /// weights with [`Variant::Diffsol`], otherwise multiplications by their reciprocals
     /// (the divisions sat on the Newton iteration's critical path; issue 18).
     #[inline(always)]
     fn norm(&self, x: &[f64; N]) -> f64 {
-        match self.predictor {
-            Predictor::Diffsol => weighted_norm(x, &self.scale),
-            Predictor::Extrapolated => reciprocal_weighted_norm(x, &self.inv_scale),
+        match self.variant {
+            Variant::Diffsol => weighted_norm(x, &self.scale),
+            Variant::Fast => reciprocal_weighted_norm(x, &self.inv_scale),
+        }
+    }
+
+    /// `(I - gamma h J)^-1 b` in place (the variant's way); `false` on a zero pivot.
+    #[inline(always)]
+    fn solve(&self, b: &mut [f64; N]) -> bool {
+        match (self.variant, &self.inverse) {
+            (Variant::Diffsol, _) => self.lu.solve(b),
+            (Variant::Fast, Some(inv)) => {
+                *b = inv.apply(b);
+                true
+            }
+            (Variant::Fast, None) => false,
         }
     }
 
@@ -236,6 +259,9 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             std::array::from_fn(|r| if r == c { 1.0 } else { 0.0 } + b * j[r][c])
         });
         self.lu.factor(&cols);
+        if self.variant == Variant::Fast {
+            self.inverse = self.lu.inverse();
+        }
         self.jacobian_set = true;
         self.stats.linear_solver_setups += 1;
     }
@@ -286,8 +312,8 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     #[inline(always)]
     fn predict<const I: usize>(&self, h: f64) -> [f64; N] {
         let mut x = [0.0; N];
-        match (self.predictor, I) {
-            (Predictor::Extrapolated, 1) if self.h_prev > 0.0 => {
+        match (self.variant, I) {
+            (Variant::Fast, 1) if self.h_prev > 0.0 => {
                 let c1h = self.k.c[1] * h;
                 for r in 0..N {
                     let slope = (self.dy[r] - self.dy_prev[r]) / self.h_prev;
@@ -295,13 +321,13 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
                 }
             }
             (_, 1) => x = self.work[0],
-            (Predictor::Diffsol, _) => {
+            (Variant::Diffsol, _) => {
                 let (w0, w1) = self.k.predictor[I];
                 for (r, xr) in x.iter_mut().enumerate() {
                     *xr = self.work[I - 1][r] * w1 + self.work[I - 2][r] * w0;
                 }
             }
-            (Predictor::Extrapolated, _) => {
+            (Variant::Fast, _) => {
                 let w = &self.k.interpolation[I];
                 for (r, xr) in x.iter_mut().enumerate() {
                     let mut acc = w[0] * self.work[0][r];
@@ -352,7 +378,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             for r in 0..N {
                 delta[r] = x[r] + neg_h * f[r];
             }
-            if !self.lu.solve(&mut delta) {
+            if !self.solve(&mut delta) {
                 break;
             }
             for r in 0..N {
@@ -437,7 +463,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
                 3 => self.estimate::<3>(),
                 _ => self.estimate::<4>(),
             };
-            if !self.lu.solve(&mut e) {
+            if !self.solve(&mut e) {
                 return Err(DiffsolError::from(diffsol::LaError::from(
                     diffsol_la::error::LinearSolverError::LuSolveFailed,
                 )));
