@@ -187,14 +187,6 @@ pub(crate) struct Inverse<const N: usize> {
     cols: [[f64; N]; N],
 }
 
-impl<const N: usize> Default for Inverse<N> {
-    fn default() -> Self {
-        Self {
-            cols: [[f64::NAN; N]; N],
-        }
-    }
-}
-
 impl<const N: usize> Inverse<N> {
     /// `A^-1 b`.
     #[inline(always)]
@@ -378,7 +370,8 @@ mod tests {
 
     /// The inverse solves as the substitutions do, to rounding times the condition number
     /// (the forward-error bound of both), on the same matrices spanning nine decades with
-    /// and without a forced swap; `A A^-1 = I` to the same order; no inverse of a
+    /// and without a forced swap (condition numbers 48 to 3e8, so the bound stays below
+    /// 3e-5: a wrong inverse fails it); `A A^-1 = I` to the same order; no inverse of a
     /// singular matrix.
     #[test]
     fn inverse_solves_as_the_substitutions_do() {
