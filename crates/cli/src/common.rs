@@ -68,36 +68,6 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(phsv_io::atomic::write(path, bytes)?)
 }
 
-/// What makes the bytes of one output file for [`write_files`].
-pub type MakeFile<'a> = dyn Fn() -> Result<Vec<u8>> + Sync + 'a;
-
-/// Make and write several output files at once, each on a thread of its own: one file's
-/// flush to disk (0.2–0.8 ms on a virtual disk) overlaps the drawing of another (issue 18).
-/// Each file is written by the rules of [`write_atomic`]; every file is attempted, and the
-/// first error in the order given is returned.
-pub fn write_files(files: &[(&Path, &MakeFile<'_>)]) -> Result<()> {
-    let Some(((first, make_first), rest)) = files.split_first() else {
-        return Ok(());
-    };
-    let one = |path: &Path, make: &MakeFile<'_>| -> Result<()> { write_atomic(path, &make()?) };
-    std::thread::scope(|s| {
-        let others: Vec<_> = rest
-            .iter()
-            .map(|&(path, make)| s.spawn(move || one(path, make)))
-            .collect();
-        let mut result = one(first, make_first);
-        for (h, (path, _)) in others.into_iter().zip(rest) {
-            let r = h
-                .join()
-                .unwrap_or_else(|_| Err(anyhow::anyhow!("making {} failed", path.display())));
-            if result.is_ok() {
-                result = r;
-            }
-        }
-        result
-    })
-}
-
 /// Write a figure's data beside it (`NAME.csv`, `NAME.h5`); returns the JSON of both
 /// paths.
 pub fn write_data(t: &phsv_report::data::DataTable, figure: &Path) -> Result<serde_json::Value> {

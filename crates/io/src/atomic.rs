@@ -145,6 +145,40 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     result
 }
 
+/// What makes the bytes of one file for [`write_each`].
+pub type MakeFile<'a, E> = dyn Fn() -> Result<Vec<u8>, E> + Sync + 'a;
+
+/// Make and write several files at once, each on a thread of its own and each by the
+/// rules of [`write`]: one file's flush to disk (0.2–0.8 ms on a virtual disk) overlaps
+/// the making of another (issue 18). Every file is attempted, whatever happens to the
+/// others; the first error in the order given is returned.
+pub fn write_each<E: From<IoError> + Send>(files: &[(&Path, &MakeFile<'_, E>)]) -> Result<(), E> {
+    let one = |path: &Path, make: &MakeFile<'_, E>| -> Result<(), E> { Ok(write(path, &make()?)?) };
+    let Some(((first, make_first), rest)) = files.split_first() else {
+        return Ok(());
+    };
+    std::thread::scope(|s| {
+        let others: Vec<_> = rest
+            .iter()
+            .map(|&(path, make)| s.spawn(move || one(path, make)))
+            .collect();
+        let mut result = one(first, make_first);
+        for (h, (path, _)) in others.into_iter().zip(rest) {
+            let r = h.join().unwrap_or_else(|_| {
+                Err(IoError::File {
+                    path: path.display().to_string(),
+                    cause: std::io::Error::other("the thread making it panicked"),
+                }
+                .into())
+            });
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        result
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -166,6 +200,50 @@ mod tests {
             "mode {mode:o}: the umask, not a private temp mode"
         );
         assert_eq!(fs::read_dir(d.path().join("sub")).unwrap().count(), 1);
+    }
+
+    /// Every file is attempted: a folder in the way of one and a failure to make another
+    /// are reported (the first in order), and the rest are written, with no temporary
+    /// left behind.
+    #[test]
+    fn write_each_writes_every_file_and_reports_the_first_failure() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b, c, e) = (
+            d.path().join("a.csv"),
+            d.path().join("b"),
+            d.path().join("c.svg"),
+            d.path().join("e.h5"),
+        );
+        fs::create_dir(&b).unwrap();
+        let one = || Ok::<_, IoError>(b"1".to_vec());
+        let three = || Ok::<_, IoError>(b"3".to_vec());
+        let fails = || {
+            Err(IoError::File {
+                path: "e.h5".into(),
+                cause: std::io::Error::other("could not be made"),
+            })
+        };
+        let files: [(&Path, &MakeFile<'_, IoError>); 4] =
+            [(&a, &one), (&b, &one), (&c, &three), (&e, &fails)];
+        let err = write_each(&files).unwrap_err().to_string();
+        assert!(
+            err.contains("is a folder") && err.contains(&b.display().to_string()),
+            "{err}"
+        );
+        assert_eq!(fs::read(&a).unwrap(), b"1");
+        assert_eq!(fs::read(&c).unwrap(), b"3");
+        assert!(!e.exists());
+        assert_eq!(
+            fs::read_dir(d.path()).unwrap().count(),
+            3,
+            "a.csv, b/, c.svg only"
+        );
+        let err = write_each(&[(&a, &one), (&e, &fails)])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("could not be made"), "{err}");
+        let none: [(&Path, &MakeFile<'_, IoError>); 0] = [];
+        assert!(write_each(&none).is_ok());
     }
 
     #[test]

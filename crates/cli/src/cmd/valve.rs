@@ -1,8 +1,6 @@
 //! `phsv simulate`, `phsv step`, `phsv bode`, `phsv loop`: the nonlinear valve model.
 
-use crate::common::{
-    Common, model, print_json, progress_bar, write_atomic, write_data, write_files,
-};
+use crate::common::{Common, model, print_json, progress_bar, write_atomic, write_data};
 use anyhow::{Result, bail};
 use phsv_params::BAR;
 use phsv_report::{figures, figures_bode, json as report_json};
@@ -84,6 +82,8 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
         cols.push(tr.component(i));
     }
     let refs: Vec<&[f64]> = cols.iter().map(Vec::as_slice).collect();
+    // State `i` is column 2 + i (after time and demand).
+    let state = |i: usize| refs[2 + i];
     let csv_path = a.common.out.join("simulate.csv");
     let h5_path = a.common.out.join("simulate.h5");
     let svg_path = a.common.out.join("simulate.svg");
@@ -96,10 +96,16 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
         }
         Ok(h5.to_bytes()?)
     };
-    let svg =
-        || Ok(figures::simulation(&tr.t, &cols[4], &cols[2], &cols[6], &cols[7])?.into_bytes());
-    write_files(&[(&csv_path, &csv), (&h5_path, &h5), (&svg_path, &svg)])?;
-    let xs = tr.component(idx::XS);
+    let svg = || {
+        let (xs, xd) = (state(idx::XS), state(idx::XD));
+        Ok(figures::simulation(&tr.t, xs, xd, state(idx::PA), state(idx::PB))?.into_bytes())
+    };
+    phsv_io::atomic::write_each::<anyhow::Error>(&[
+        (&csv_path, &csv),
+        (&h5_path, &h5),
+        (&svg_path, &svg),
+    ])?;
+    let xs = state(idx::XS);
     let peak = xs.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if a.common.json {
         return print_json(&json!({

@@ -9,7 +9,9 @@
 //! multiplies by reciprocal pivots stored with the factors instead of dividing by the
 //! pivots: the divisions sat one after another on the Newton iteration's critical path
 //! and took a fifth of the stepper's time (issue 18). Solutions therefore agree with
-//! nalgebra's to rounding, not bit for bit.
+//! nalgebra's to rounding, not bit for bit. [`DenseLu::inverse`] makes the matrix's inverse
+//! from the factors, for the fixed-size stepper's solves by one matrix–vector product
+//! ([`Inverse`]).
 //!
 //! The kernels index their fixed-size arrays by position; a pivot is zero exactly.
 #![allow(clippy::float_cmp, clippy::needless_range_loop)]

@@ -149,6 +149,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
         let mut dy = [0.0; N];
         sys.rhs(&y0, t0, &mut dy);
         let h = initial_step(sys, &y0, &dy, t0, h0, &atol, rtol, k.order);
+        let scale = error_scale(&y0, &atol, rtol);
         let limits = Limits {
             max_steps: options.max_number_timesteps,
             min_timestep: options.min_timestep,
@@ -178,8 +179,8 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             limits,
             rtol,
             atol,
-            scale: error_scale(&y0, &atol, rtol),
-            inv_scale: error_scale(&y0, &atol, rtol).map(|s| 1.0 / s),
+            scale,
+            inv_scale: scale.map(|s| 1.0 / s),
             variant,
             dy_prev: dy,
             h_prev: 0.0,
