@@ -9,6 +9,8 @@ use numpy::{Complex64, IntoPyArray};
 use phsv_beam::compare::StiffnessComparison;
 use phsv_params::{BAR, ValveParams};
 use phsv_valve::linear::{self as lin, StateSpace};
+use phsv_valve::response::bode::MAX_POINTS as MAX_BODE_POINTS;
+use phsv_valve::response::step::MAX_STEP_DURATION;
 use phsv_valve::response::{self, Method};
 use phsv_valve::{Input, NSTATES, SimOptions, ValveModel};
 use pyo3::prelude::*;
@@ -25,11 +27,6 @@ pub const STATES: [(&str, &str); NSTATES] = [
     ("p_pb", "Pa"),
     ("n", "m"),
 ];
-
-/// Longest step response, s: 2 million samples at the step's 20 kHz output rate.
-const MAX_STEP_DURATION: f64 = 100.0;
-/// Most frequencies of a stepped sweep.
-const MAX_BODE_POINTS: usize = 2000;
 
 fn model(p: &ValveParams) -> Result<ValveModel> {
     Ok(ValveModel::from_params(p, Path::new("."))?)

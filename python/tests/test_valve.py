@@ -179,13 +179,16 @@ def test_bode_bad_arguments():
 def test_long_calls_release_the_gil():
     # While bode runs in a thread, this thread keeps running Python: the longest pause
     # between two of its loop turns stays far below the call's duration. A binding that
-    # held the GIL would stall this loop for the whole call.
+    # held the GIL would stall this loop for the whole call. The sweep has the most
+    # frequencies allowed so that the call lasts long against the loop's 1 ms sleep and
+    # the scheduler's jitter however fast the solver gets (about 0.3 s on the CI machine);
+    # 50 ms is the least for which half the call still clearly exceeds that jitter.
     done = threading.Event()
     span = {}
 
     def work():
         t0 = time.perf_counter()
-        phsv.bode(None, amplitude=30.0, points=300)
+        phsv.bode(None, amplitude=30.0, points=1000)
         span["call"] = time.perf_counter() - t0
         done.set()
 
@@ -198,7 +201,7 @@ def test_long_calls_release_the_gil():
         last = now
         time.sleep(0.001)
     th.join()
-    assert span["call"] > 0.1
+    assert span["call"] > 0.05, span["call"]
     assert gap < 0.5 * span["call"], (gap, span["call"])
 
 
