@@ -125,6 +125,7 @@ impl Orifices {
 
     /// The widths `[w1, w2, w3, w4]` (inlet a, outlet a, inlet b, outlet b) at `x_d`, m,
     /// each with its derivative in `x_d`.
+    #[inline]
     pub fn widths(&self, x_d: f64) -> [(f64, f64); 4] {
         let (x0, rw0, e) = (
             self.initial_width,
@@ -149,6 +150,19 @@ impl Orifices {
     /// Net control-port flows (Eqs 67–73) at `x_d` and port pressures, with supply `p_s`
     /// and return `p_r`.
     pub fn flows(&self, x_d: f64, pa: f64, pb: f64, p_s: f64, p_r: f64) -> Flows {
+        self.flows_inline(x_d, pa, pb, p_s, p_r)
+    }
+
+    /// The net flows `(Q_pa, Q_pb)` of [`Orifices::flows`] without their derivatives (the
+    /// right-hand side of an integrator needs only these: the same law, inlined, with the
+    /// derivatives' divisions left out by the compiler).
+    pub fn net_flows(&self, x_d: f64, pa: f64, pb: f64, p_s: f64, p_r: f64) -> (f64, f64) {
+        let f = self.flows_inline(x_d, pa, pb, p_s, p_r);
+        (f.q_a, f.q_b)
+    }
+
+    #[inline(always)]
+    fn flows_inline(&self, x_d: f64, pa: f64, pb: f64, p_s: f64, p_r: f64) -> Flows {
         let [(w1, dw1), (w2, dw2), (w3, dw3), (w4, dw4)] = self.widths(x_d);
         let pt = self.laminar_pressure;
         let (s1, ds1) = ssqrt(p_s - pa, pt);

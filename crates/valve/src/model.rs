@@ -341,7 +341,17 @@ impl ValveModel {
         let p = &self.params;
         let st = &self.stiffness;
         let (xd, vd, xs, vs, pa, pb, n) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
-        let (fl, (friction, _), g, jet) = self.first_stage_terms(xd, vs, pa, pb, ports);
+        let ((q_a, q_b), friction, g, jet) = match &self.mechanisms {
+            // first_stage_terms' lossless case without the flows' derivatives.
+            None => {
+                let q = self.orifices.net_flows(xd, pa, pb, ports.supply, ports.ret);
+                (q, 0.0, 0.0, ports.supply)
+            }
+            Some(_) => {
+                let (fl, (friction, _), g, jet) = self.first_stage_terms(xd, vs, pa, pb, ports);
+                ((fl.q_a, fl.q_b), friction, g, jet)
+            }
+        };
         let (ff, _) = self.flow_force.eval(xd, jet)?;
         let (ffs, _) = self.metering.spool_force(xs, ports);
         let (leak_a, leak_b) = if g > 0.0 {
@@ -365,8 +375,8 @@ impl ValveModel {
             - p.spool.damping * vs
             - friction)
             / p.spool.mass;
-        out[idx::PA] = p.fluid.bulk_modulus / p.first_stage.volume_a * (fl.q_a - a_s * vs - leak_a);
-        out[idx::PB] = p.fluid.bulk_modulus / p.first_stage.volume_b * (a_s * vs - fl.q_b - leak_b);
+        out[idx::PA] = p.fluid.bulk_modulus / p.first_stage.volume_a * (q_a - a_s * vs - leak_a);
+        out[idx::PB] = p.fluid.bulk_modulus / p.first_stage.volume_b * (a_s * vs - q_b - leak_b);
         out[idx::N] = match &self.hysteresis {
             Some(h) => h.rate(dv, n), // Eq 64
             None => 0.0,

@@ -21,7 +21,12 @@ pub(crate) struct Convergence {
     pub max_iter: usize,
     pub niter: usize,
     pub old_norm: Option<f64>,
+    /// The rate estimate, or with `lazy` its base: the estimate is `eta^(0.8^pending)`.
     pub eta: f64,
+    /// Whether the first iterations' `eta^0.8` are deferred (see [`Convergence::new`]).
+    pub lazy: bool,
+    /// The powers `0.8` not yet applied to `eta` (below [`DEFERRED`]).
+    pub pending: usize,
 }
 
 pub(crate) enum Status {
@@ -40,21 +45,132 @@ fn root_fast(x: f64, n: usize) -> f64 {
     }
 }
 
+/// The number of deferred powers from which `eta^(0.8^k)` rounds to 1 for every `eta` the
+/// test keeps (`1e4 eps` to `rate / (1 - rate) < 1 / eps`, so `|ln eta| < 37`, and
+/// `37 * 0.8^200 < 2e-18`, below half an ulp of 1).
+const DEFERRED: usize = 200;
+
+/// `0.8^k` for `k < DEFERRED`.
+static POW08: [f64; DEFERRED] = {
+    let mut t = [1.0; DEFERRED];
+    let mut k = 1;
+    while k < DEFERRED {
+        t[k] = t[k - 1] * 0.8;
+        k += 1;
+    }
+    t
+};
+
+/// Bounds `(lo, hi)` on `x^a` for `x > 0` and `a` in `[0, 1]` without a power: `x^a` is
+/// convex in `a`, so it lies below its chord `(1 - a) + a x`, and `(1 / x)^a` below its
+/// own, so `x^a >= x / (a + (1 - a) x)`. Both meet `x^a` at `a = 0` and `a = 1`, and
+/// both are sums of positive terms (no cancellation).
+#[inline(always)]
+pub(crate) fn power_bounds(x: f64, a: f64) -> (f64, f64) {
+    let b = 1.0 - a;
+    (x / (a + b * x), b + a * x)
+}
+
+/// [`power_bounds`] on the square root `r`, which is nearer 1 (so the bounds are closer):
+/// `x^a = r^(2a)` or `r r^(2a - 1)`.
+#[inline(always)]
+pub(crate) fn refined_power_bounds(x: f64, a: f64) -> (f64, f64) {
+    let r = x.sqrt();
+    if a <= 0.5 {
+        power_bounds(r, 2.0 * a)
+    } else {
+        let (lo, hi) = power_bounds(r, 2.0 * a - 1.0);
+        (r * lo, r * hi)
+    }
+}
+
 impl Convergence {
+    /// diffsol's test (`lazy` false) or the same test with the rate estimate's `eta^0.8` at
+    /// each first iteration deferred (issue 18: these `pow`s were a tenth of the run).
+    /// After `k` first iterations the estimate is `eta^(0.8^k)`, and the test
+    /// `eta^(0.8^k) norm < tol` is decided by [`power_bounds`] on it, then on its square
+    /// root's; only when `norm` falls between the second bounds is the power taken (once
+    /// for all `k`: 9 % of the first iterations of the 1 s benchmark run). The decisions
+    /// are diffsol's but for a norm within rounding of the threshold; the estimate
+    /// differs from diffsol's chain of powers by rounding.
+    pub(crate) fn new(tol: f64, max_iter: usize, lazy: bool) -> Self {
+        Self {
+            tol,
+            max_iter,
+            niter: 0,
+            old_norm: None,
+            eta: 20f64.powf(1.25),
+            lazy,
+            pending: 0,
+        }
+    }
     pub(crate) fn reset_eta(&mut self) {
         self.eta = 20f64.powf(1.25);
+        self.pending = 0;
     }
     pub(crate) fn reset_eta_timestep_change(&mut self) {
         self.eta = 100f64.powf(1.25);
+        self.pending = 0;
     }
-    #[inline]
+    /// The rate estimate with its deferred powers applied.
+    #[cold]
+    #[inline(never)]
+    fn settle(&mut self) -> f64 {
+        if self.pending > 0 {
+            self.eta = self.eta.powf(POW08[self.pending]);
+            self.pending = 0;
+        }
+        self.eta
+    }
+    /// The first iteration's test `eta^0.8 norm < tol` with the power deferred.
+    #[inline(always)]
+    fn first_converged(&mut self, norm: f64) -> bool {
+        let min_eta = 1e4 * f64::EPSILON;
+        if self.pending == 0 && self.eta < min_eta {
+            self.eta = min_eta;
+        }
+        self.pending += 1;
+        if self.pending >= DEFERRED {
+            (self.eta, self.pending) = (1.0, 0);
+            return norm < self.tol;
+        }
+        let (x, a) = (self.eta, POW08[self.pending]);
+        let decided = |(lo, hi): (f64, f64)| {
+            if hi * norm < self.tol {
+                Some(true)
+            } else if lo * norm < self.tol {
+                None
+            } else {
+                Some(false)
+            }
+        };
+        if let Some(converged) = decided(power_bounds(x, a)) {
+            return converged;
+        }
+        if let Some(converged) = decided(refined_power_bounds(x, a)) {
+            return converged;
+        }
+        self.settle() * norm < self.tol
+    }
+    #[inline(always)]
     pub(crate) fn check_new_iteration(&mut self, norm: f64) -> Status {
         self.niter += 1;
+        if self.lazy && self.old_norm.is_none() {
+            self.old_norm = Some(norm);
+            return if self.first_converged(norm) {
+                Status::Converged
+            } else {
+                Status::Continue
+            };
+        }
         let rate = self
             .old_norm
             .map(|old| root_fast(norm / old, self.niter - 1));
         match rate {
-            Some(rate) if rate < 1.0 => self.eta = rate / (1.0 - rate),
+            Some(rate) if rate < 1.0 => {
+                self.eta = rate / (1.0 - rate);
+                self.pending = 0;
+            }
             Some(_) => {}
             None => {
                 let min_eta = 1e4 * f64::EPSILON;
@@ -141,19 +257,63 @@ pub(crate) struct Limits {
     pub min_shrink: f64,
     pub pi_integral: f64,
     pub pi_proportional: f64,
+    /// For each last stage's Newton iteration count, the open interval of errors whose
+    /// factor falls in the dead zone (empty where not known); see [`Limits::dead_zones`].
+    pub dead_zone: [(f64, f64); DEAD_ZONES],
+}
+
+/// The Newton iteration counts whose dead zone [`Limits::dead_zones`] keeps.
+pub(crate) const DEAD_ZONES: usize = 16;
+
+/// The Newton iteration's safety factor on the step (diffsol's), for `niter` iterations of
+/// the last stage out of at most `max_iter`.
+#[inline]
+pub(crate) fn newton_safety(max_iter: usize, niter: usize) -> f64 {
+    let max_iter = max_iter as f64;
+    (2.0 * max_iter + 1.0) / (2.0 * max_iter + niter as f64)
 }
 
 impl Limits {
-    /// diffsol's step-size factor: a PI (or P) controller with safety, dead zone and limits.
+    /// The errors for which the integral controller's factor `s error^-ki` (`s` the
+    /// safety for `niter` iterations) lies inside the dead zone `(max_shrink, min_growth)`
+    /// and is replaced by 1: `((min_growth / s)^(-1/ki), (max_shrink / s)^(-1/ki))`, for
+    /// `niter` below [`DEAD_ZONES`]. Most accepted steps fall there, so [`Limits::factor`]
+    /// decides them by two comparisons instead of a `pow` (issue 18; the decision is the
+    /// same but for errors within rounding of the bounds). Empty intervals for a PI
+    /// controller, whose factor also depends on the previous error.
+    pub(crate) fn dead_zones(mut self, max_iter: usize, order: usize) -> Self {
+        let ki = self.pi_integral / (order + 1) as f64;
+        self.dead_zone = std::array::from_fn(|niter| {
+            if self.pi_proportional != 0.0 || ki.is_nan() || ki <= 0.0 || niter > max_iter {
+                return (0.0, 0.0);
+            }
+            let safety = 0.9 * newton_safety(max_iter, niter);
+            (
+                (self.min_growth / safety).powf(-1.0 / ki),
+                (self.max_shrink / safety).powf(-1.0 / ki),
+            )
+        });
+        self
+    }
+
+    /// diffsol's step-size factor: a PI (or P) controller with safety, dead zone and
+    /// limits, for the last stage's `niter` Newton iterations.
     pub(crate) fn factor(
         &self,
         error: f64,
         prev_error: Option<f64>,
-        safety_factor: f64,
+        niter: usize,
+        max_iter: usize,
         order: usize,
     ) -> f64 {
         let l = self;
-        let safety = 0.9 * safety_factor;
+        if let Some(&(lo, hi)) = l.dead_zone.get(niter)
+            && lo < error
+            && error < hi
+        {
+            return l.limit(1.0);
+        }
+        let safety = 0.9 * newton_safety(max_iter, niter);
         let order = (order + 1) as f64;
         let ki = l.pi_integral / order;
         let raw = if l.pi_proportional == 0.0 {
@@ -174,11 +334,16 @@ impl Limits {
         if factor > l.max_shrink && factor < l.min_growth {
             factor = 1.0;
         }
-        if factor < l.min_shrink {
-            factor = l.min_shrink;
+        l.limit(factor)
+    }
+
+    /// `factor` held to `[min_shrink, max_growth]`.
+    fn limit(&self, mut factor: f64) -> f64 {
+        if factor < self.min_shrink {
+            factor = self.min_shrink;
         }
-        if factor > l.max_growth {
-            factor = l.max_growth;
+        if factor > self.max_growth {
+            factor = self.max_growth;
         }
         factor
     }
@@ -272,4 +437,145 @@ pub(crate) fn initial_step<S: System<N>, const N: usize>(
         h = h1;
     }
     if negative { -h } else { h }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic uniform sample in [0, 1) (a 64-bit LCG's high bits).
+    fn uniform(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn power_bounds_contain_the_power() {
+        // Over the estimates the test keeps (1e4 eps to 1e16) and every deferred exponent,
+        // both pairs of bounds hold within rounding (4 ulp), the refined pair inside the
+        // first (to rounding), and they pinch the power at both ends.
+        let slack = 4.0 * f64::EPSILON;
+        let (mut pairs, mut narrower) = (0, 0);
+        for i in 0..=300 {
+            let x = (1e4 * f64::EPSILON) * 10f64.powf(i as f64 * 0.1);
+            for &a in POW08.iter().skip(1).chain(&[0.5, 0.999]) {
+                let p = x.powf(a);
+                let (lo, hi) = power_bounds(x, a);
+                let (rlo, rhi) = refined_power_bounds(x, a);
+                for (l, h) in [(lo, hi), (rlo, rhi)] {
+                    assert!(
+                        l <= p * (1.0 + slack) && p <= h * (1.0 + slack),
+                        "{x}^{a} = {p} not in [{l}, {h}]"
+                    );
+                }
+                assert!(rlo >= lo * (1.0 - slack) && rhi <= hi * (1.0 + slack));
+                pairs += 1;
+                narrower += usize::from(rhi / rlo - 1.0 < 0.5 * (hi / lo - 1.0));
+            }
+            let (lo, hi) = power_bounds(x, 1.0);
+            assert!((lo - x).abs() <= slack * x && (hi - x).abs() <= slack * x);
+            assert_eq!(power_bounds(x, 0.0), (1.0, 1.0));
+        }
+        // The square root's bounds are at least twice as tight for most pairs.
+        assert!(narrower > pairs / 2, "{narrower} of {pairs}");
+    }
+
+    #[test]
+    fn deferred_powers_make_diffsols_decisions() {
+        // Stages as the stepper runs them: a first iteration at a norm log-uniform over six
+        // decades around the tolerance, sometimes a second at a rate below or above 1, and
+        // now and then a reset. The deferred test must answer as diffsol's every time (a
+        // norm within rounding of the threshold is improbable at these draws), and take
+        // the power on a minority of first iterations.
+        let mut state = 7;
+        let tol = 0.2;
+        let mut diffsol = Convergence::new(tol, 10, false);
+        let mut lazy = Convergence::new(tol, 10, true);
+        let (mut firsts, mut powers) = (0, 0);
+        for _ in 0..200_000 {
+            match uniform(&mut state) {
+                u if u < 0.01 => {
+                    diffsol.reset_eta();
+                    lazy.reset_eta();
+                }
+                u if u < 0.02 => {
+                    diffsol.reset_eta_timestep_change();
+                    lazy.reset_eta_timestep_change();
+                }
+                _ => {}
+            }
+            for c in [&mut diffsol, &mut lazy] {
+                c.niter = 0;
+                c.old_norm = None;
+            }
+            let norm = tol * 10f64.powf(6.0 * uniform(&mut state) - 3.0);
+            let pending = lazy.pending;
+            let (a, b) = (
+                diffsol.check_new_iteration(norm),
+                lazy.check_new_iteration(norm),
+            );
+            firsts += 1;
+            powers += usize::from(lazy.pending == 0 && pending + 1 < DEFERRED);
+            assert_eq!(
+                std::mem::discriminant(&a),
+                std::mem::discriminant(&b),
+                "first iteration at {norm}"
+            );
+            if matches!(a, Status::Continue) {
+                let rate = 1.2 * uniform(&mut state);
+                let (a, b) = (
+                    diffsol.check_new_iteration(norm * rate),
+                    lazy.check_new_iteration(norm * rate),
+                );
+                assert_eq!(
+                    std::mem::discriminant(&a),
+                    std::mem::discriminant(&b),
+                    "rate {rate}"
+                );
+            }
+        }
+        assert!(
+            powers < firsts / 2,
+            "{powers} powers for {firsts} first iterations"
+        );
+    }
+
+    #[test]
+    fn dead_zone_decides_as_the_power() {
+        // diffsol's defaults: growth limited to 2, shrink to 0.5, dead zone (0.9, 2), kI 0.5.
+        let limits = Limits {
+            max_steps: 1,
+            min_timestep: 0.0,
+            max_error_test_failures: 1,
+            max_newton_fails: 1,
+            max_growth: 2.0,
+            min_growth: 2.0,
+            max_shrink: 0.9,
+            min_shrink: 0.5,
+            pi_integral: 0.5,
+            pi_proportional: 0.0,
+            dead_zone: [(0.0, 0.0); DEAD_ZONES],
+        };
+        let zoned = limits.dead_zones(10, 3);
+        let mut inside = 0;
+        for niter in 0..=12 {
+            for i in 0..=2000 {
+                let error = 1e-8 * 10f64.powf(i as f64 * 0.005);
+                let (a, b) = (
+                    limits.factor(error, None, niter, 10, 3),
+                    zoned.factor(error, None, niter, 10, 3),
+                );
+                assert_eq!(a, b, "error {error}, {niter} iterations");
+                let (lo, hi) = zoned.dead_zone.get(niter).copied().unwrap_or((0.0, 0.0));
+                inside += usize::from(lo < error && error < hi);
+            }
+        }
+        // The zone spans a factor (2 / 0.9)^8 = 590 in error for each count up to 10.
+        assert!(
+            inside > 11 * 2 * 250,
+            "{inside} errors inside the dead zones"
+        );
+    }
 }

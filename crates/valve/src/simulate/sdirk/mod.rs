@@ -16,7 +16,9 @@
 //! accuracy against a tight-tolerance reference), error norms that multiply by the
 //! weights' reciprocals instead of dividing by the weights (equal to rounding), and Newton
 //! systems solved by an explicit inverse of the Newton matrix. The divisions and the
-//! substitutions were the Newton iteration's critical path.
+//! substitutions were the Newton iteration's critical path. It also takes two of
+//! diffsol's decisions without the `pow` behind them, and takes them the same way: the
+//! first Newton iteration's convergence test and the controller's dead zone.
 //!
 //! Exact float comparisons are diffsol's (a step size equal to the one the Newton matrix
 //! was made for, structural zeros of a tableau, a controller factor of exactly one), and
@@ -29,7 +31,7 @@ mod tableau;
 
 use super::lu::{DenseLu, Inverse};
 use control::{
-    Cause, Convergence, Limits, Schedule, Status, error_scale, initial_step,
+    Cause, Convergence, DEAD_ZONES, Limits, Schedule, Status, error_scale, initial_step,
     reciprocal_weighted_norm, weighted_norm,
 };
 use diffsol::error::OdeSolverError;
@@ -73,7 +75,11 @@ pub(crate) enum Variant {
     /// * norms that multiply by the weights' reciprocals (equal to rounding);
     /// * Newton systems solved by the Newton matrix's inverse, made once per
     ///   factorisation ([`super::super::lu::Inverse`]): one matrix–vector product instead
-    ///   of a chain of substitutions.
+    ///   of a chain of substitutions;
+    /// * the same convergence tests and step-size factors as diffsol's with most of their
+    ///   `pow`s left out: the rate estimate's `eta^0.8` at each first iteration deferred
+    ///   and bounded ([`control::Convergence::new`]), and the dead zone decided on the
+    ///   error itself ([`control::Limits::dead_zones`]).
     Fast,
 }
 
@@ -161,6 +167,11 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             min_shrink: options.min_timestep_shrink.unwrap_or(0.5),
             pi_integral: options.pi_control_integral,
             pi_proportional: options.pi_control_proportional,
+            dead_zone: [(0.0, 0.0); DEAD_ZONES],
+        };
+        let limits = match variant {
+            Variant::Diffsol => limits,
+            Variant::Fast => limits.dead_zones(options.max_nonlinear_solver_iterations, k.order),
         };
         let mut schedule = Schedule {
             steps_since_jacobian: 0,
@@ -199,13 +210,11 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             inverse: None,
             jacobian_set: false,
             op_h: h,
-            conv: Convergence {
-                tol: options.nonlinear_solver_tolerance,
-                max_iter: options.max_nonlinear_solver_iterations,
-                niter: 0,
-                old_norm: None,
-                eta: 20f64.powf(1.25),
-            },
+            conv: Convergence::new(
+                options.nonlinear_solver_tolerance,
+                options.max_nonlinear_solver_iterations,
+                variant == Variant::Fast,
+            ),
             schedule,
             prev_error: None,
             tstop: None,
@@ -232,23 +241,24 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     /// weights with [`Variant::Diffsol`], otherwise multiplications by their reciprocals
     /// (the divisions sat on the Newton iteration's critical path; issue 18).
     #[inline(always)]
-    fn norm(&self, x: &[f64; N]) -> f64 {
-        match self.variant {
-            Variant::Diffsol => weighted_norm(x, &self.scale),
-            Variant::Fast => reciprocal_weighted_norm(x, &self.inv_scale),
+    fn norm<const FAST: bool>(&self, x: &[f64; N]) -> f64 {
+        if FAST {
+            reciprocal_weighted_norm(x, &self.inv_scale)
+        } else {
+            weighted_norm(x, &self.scale)
         }
     }
 
     /// `(I - gamma h J)^-1 b` in place (the variant's way); `false` on a zero pivot.
     #[inline(always)]
-    fn solve(&self, b: &mut [f64; N]) -> bool {
-        match (self.variant, &self.inverse) {
-            (Variant::Diffsol, _) => self.lu.solve(b),
-            (Variant::Fast, Some(inv)) => {
+    fn solve<const FAST: bool>(&self, b: &mut [f64; N]) -> bool {
+        match (FAST, &self.inverse) {
+            (false, _) => self.lu.solve(b),
+            (true, Some(inv)) => {
                 *b = inv.apply(b);
                 true
             }
-            (Variant::Fast, None) => false,
+            (true, None) => false,
         }
     }
 
@@ -289,10 +299,10 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     /// The implicit stages `1..STAGES` of an attempt with step `h` (the first is explicit);
     /// `false` at the first whose Newton iteration fails.
     #[inline(always)]
-    fn stages<const STAGES: usize>(&mut self, h: f64) -> bool {
-        (STAGES < 2 || self.stage::<1>(h).is_ok())
-            && (STAGES < 3 || self.stage::<2>(h).is_ok())
-            && (STAGES < 4 || self.stage::<3>(h).is_ok())
+    fn stages<const FAST: bool, const STAGES: usize>(&mut self, h: f64) -> bool {
+        (STAGES < 2 || self.stage::<FAST, 1>(h).is_ok())
+            && (STAGES < 3 || self.stage::<FAST, 2>(h).is_ok())
+            && (STAGES < 4 || self.stage::<FAST, 3>(h).is_ok())
     }
 
     /// The error estimate `sum_j d_j diff_j` of an attempt of `STAGES` stages.
@@ -311,10 +321,10 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
 
     /// The start of stage `I`'s Newton iteration.
     #[inline(always)]
-    fn predict<const I: usize>(&self, h: f64) -> [f64; N] {
+    fn predict<const FAST: bool, const I: usize>(&self, h: f64) -> [f64; N] {
         let mut x = [0.0; N];
-        match (self.variant, I) {
-            (Variant::Fast, 1) if self.h_prev > 0.0 => {
+        match (FAST, I) {
+            (true, 1) if self.h_prev > 0.0 => {
                 let c1h = self.k.c[1] * h;
                 for r in 0..N {
                     let slope = (self.dy[r] - self.dy_prev[r]) / self.h_prev;
@@ -322,13 +332,13 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
                 }
             }
             (_, 1) => x = self.work[0],
-            (Variant::Diffsol, _) => {
+            (false, _) => {
                 let (w0, w1) = self.k.predictor[I];
                 for (r, xr) in x.iter_mut().enumerate() {
                     *xr = self.work[I - 1][r] * w1 + self.work[I - 2][r] * w0;
                 }
             }
-            (Variant::Fast, _) => {
+            (true, _) => {
                 let w = &self.k.interpolation[I];
                 for (r, xr) in x.iter_mut().enumerate() {
                     let mut acc = w[0] * self.work[0][r];
@@ -345,7 +355,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     /// Stage `I` of an attempt with step `h`: Newton's method on
     /// `x - h f(phi + gamma x) = 0`, `x` the stage increment.
     #[inline(always)]
-    fn stage<const I: usize>(&mut self, h: f64) -> Result<(), ()> {
+    fn stage<const FAST: bool, const I: usize>(&mut self, h: f64) -> Result<(), ()> {
         let i = I;
         let (gamma, a) = (self.k.gamma, &self.k.a[i]);
         let t = self.t + self.k.c[i] * h;
@@ -358,7 +368,7 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             }
             *p = acc;
         }
-        let mut x = self.predict::<I>(h);
+        let mut x = self.predict::<FAST, I>(h);
         if !self.jacobian_set {
             self.rhs_jac = self.sys.jacobian(&self.y, self.t);
             self.factor_newton_matrix();
@@ -379,13 +389,13 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
             for r in 0..N {
                 delta[r] = x[r] + neg_h * f[r];
             }
-            if !self.solve(&mut delta) {
+            if !self.solve::<FAST>(&mut delta) {
                 break;
             }
             for r in 0..N {
                 x[r] -= delta[r];
             }
-            let norm = self.norm(&delta).sqrt();
+            let norm = self.norm::<FAST>(&delta).sqrt();
             match self.conv.check_new_iteration(norm) {
                 Status::Continue => continue,
                 Status::Converged => {
@@ -407,6 +417,21 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
 
     /// One accepted step (diffsol's `Sdirk::step`).
     pub(crate) fn step(&mut self) -> Result<Stop, DiffsolError> {
+        match (self.variant, self.k.s) {
+            (Variant::Fast, 2) => self.step_with::<true, 2>(),
+            (Variant::Fast, 3) => self.step_with::<true, 3>(),
+            (Variant::Fast, _) => self.step_with::<true, 4>(),
+            (Variant::Diffsol, 2) => self.step_with::<false, 2>(),
+            (Variant::Diffsol, 3) => self.step_with::<false, 3>(),
+            (Variant::Diffsol, _) => self.step_with::<false, 4>(),
+        }
+    }
+
+    /// [`Sdirk::step`] for a tableau of `STAGES` stages, [`Variant::Fast`] or not (one
+    /// function each, so that only the running variant's and tableau's code is in the
+    /// loop: a third of the single function's 40 KB).
+    #[inline(never)]
+    fn step_with<const FAST: bool, const STAGES: usize>(&mut self) -> Result<Stop, DiffsolError> {
         if self.stats.steps >= self.limits.max_steps {
             return Err(OdeSolverError::TooManyTimesteps {
                 time: self.t,
@@ -421,16 +446,11 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
         self.op_h = h;
         let (mut attempts, mut newton_failures) = (0, 0);
         let mut updated_jacobian = false;
-        let s = self.k.s;
         let (factor, error) = 'step: loop {
             for r in 0..N {
                 self.work[0][r] = h * self.dy[r];
             }
-            let solved = match s {
-                2 => self.stages::<2>(h),
-                3 => self.stages::<3>(h),
-                _ => self.stages::<4>(h),
-            };
+            let solved = self.stages::<FAST, STAGES>(h);
             {
                 if !solved {
                     if !updated_jacobian {
@@ -459,22 +479,20 @@ impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
                 }
             }
             // The error estimate, filtered through the Newton matrix.
-            let mut e = match s {
-                2 => self.estimate::<2>(),
-                3 => self.estimate::<3>(),
-                _ => self.estimate::<4>(),
-            };
-            if !self.solve(&mut e) {
+            let mut e = self.estimate::<STAGES>();
+            if !self.solve::<FAST>(&mut e) {
                 return Err(DiffsolError::from(diffsol::LaError::from(
                     diffsol_la::error::LinearSolverError::LuSolveFailed,
                 )));
             }
-            let error = self.norm(&e);
-            let max_iter = self.conv.max_iter as f64;
-            let safety_factor = (2.0 * max_iter + 1.0) / (2.0 * max_iter + self.conv.niter as f64);
-            let factor = self
-                .limits
-                .factor(error, self.prev_error, safety_factor, self.k.order);
+            let error = self.norm::<FAST>(&e);
+            let factor = self.limits.factor(
+                error,
+                self.prev_error,
+                self.conv.niter,
+                self.conv.max_iter,
+                self.k.order,
+            );
             if error < 1.0 {
                 break (factor, error);
             }
