@@ -2,8 +2,8 @@
 
 use super::overlay::{Frame, Overlay, legend_size, place_legend};
 use super::{
-    CAPTION_PX, DESC_PX, FAMILY, Mark, PALETTE, S, TICK_PX, err, finish, font, init_font, px,
-    tick_on,
+    CAPTION_PX, DESC_PX, FAMILY, LIGHT_LINES, Mark, PALETTE, S, TICK_PX, err, finish, font,
+    init_font, px, tick_on,
 };
 use crate::ReportError;
 use plotters::prelude::*;
@@ -95,6 +95,7 @@ pub fn grouped_bars(
             .axis_desc_style((FAMILY, font(DESC_PX)))
             .bold_line_style(BLACK.mix(0.16).stroke_width(S / 2))
             .light_line_style(BLACK.mix(0.05).stroke_width(S / 4))
+            .max_light_lines(LIGHT_LINES)
             .axis_style(BLACK.mix(0.8).stroke_width(S))
             .set_all_tick_mark_size(px(4))
             .draw()

@@ -5,8 +5,8 @@
 
 use super::overlay::{Frame, Overlay, legend_size, place_legend};
 use super::{
-    Axes, CAPTION_PX, DESC_PX, FAMILY, Reference, S, Series, TICK_PX, err, finish, font, init_font,
-    merge_coincident, px, range, tick_on,
+    Axes, CAPTION_PX, DESC_PX, FAMILY, LIGHT_LINES, Reference, S, Series, TICK_PX, err, finish,
+    font, init_font, merge_coincident, px, range, tick_on,
 };
 use crate::ReportError;
 use plotters::coord::Shift;
@@ -86,6 +86,7 @@ fn axes_on<DB: DrawingBackend>(
                     .y_labels(8)
                     .bold_line_style(BLACK.mix(0.16).stroke_width(S / 2))
                     .light_line_style(BLACK.mix(0.05).stroke_width(S / 4))
+                    .max_light_lines(LIGHT_LINES)
                     .axis_style(BLACK.mix(0.8).stroke_width(S))
                     .set_all_tick_mark_size(px(4))
                     .draw()

@@ -29,6 +29,11 @@ pub(crate) const FAMILY: &str = "sans-serif";
 /// Internal resolution: figures are drawn at `S` times their display size.
 pub const S: u32 = 4;
 
+/// Light grid lines between two labelled ones: one, at the half step (plotters' default
+/// of ten drew nine tenths of every figure's lines, at 5 % opacity, and as much of its
+/// drawing time).
+pub(crate) const LIGHT_LINES: usize = 1;
+
 /// Display sizes of the text (px at 100 % zoom).
 pub(crate) const TICK_PX: f64 = 13.0;
 pub(crate) const DESC_PX: f64 = 14.0;

@@ -124,19 +124,20 @@ impl<const N: usize> DenseLu<N> {
         true
     }
 
-    /// The inverse of the factored matrix (`None` on a zero pivot): `A^-1 = U^-1 L^-1 P`,
-    /// the N solves of the unit vectors done side by side, so that their substitution
-    /// chains overlap.
+    /// The inverse of the factored matrix (`None` on a zero pivot): `A^-1 = U^-1 L^-1 P`.
+    /// The N solves of the unit vectors are done side by side, so that their substitution
+    /// chains overlap; column `k` of `L^-1` is zero above row `k`, so its forward
+    /// substitution starts there (a third less work than full solves), and column `k`
+    /// of `U^-1 L^-1` is column `perm[k]` of the inverse.
     pub(crate) fn inverse(&self) -> Option<Inverse<N>> {
         if self.singular {
             return None;
         }
         let lu = &self.lu;
-        // Column c of P I: the unit vector e_k with perm[k] = c.
         let mut x: [[f64; N]; N] =
-            std::array::from_fn(|c| std::array::from_fn(|i| f64::from(self.perm[i] == c)));
+            std::array::from_fn(|k| std::array::from_fn(|i| f64::from(i == k)));
         for i in 0..N.saturating_sub(1) {
-            for col in x.iter_mut() {
+            for col in x.iter_mut().take(i + 1) {
                 let coeff = col[i];
                 for r in i + 1..N {
                     col[r] += -coeff * lu[i][r];
@@ -152,7 +153,11 @@ impl<const N: usize> DenseLu<N> {
                 }
             }
         }
-        Some(Inverse { cols: x })
+        let mut cols = [[0.0; N]; N];
+        for (k, col) in x.into_iter().enumerate() {
+            cols[self.perm[k]] = col;
+        }
+        Some(Inverse { cols })
     }
 
     /// Solve `A^T x = b` in place: `U^T z = b`, `L^T w = z`, then undo the swaps.
