@@ -161,7 +161,7 @@ fn apply_override(table: &mut Table, path: &[String], value: Value) -> Result<()
 }
 
 /// Turn a serde error with its path into a [`ParamError`] naming the dotted key.
-fn deser_error(err: serde_path_to_error::Error<toml::de::Error>, table: &Table) -> ParamError {
+fn deser_error(err: serde_path_to_error::Error<toml::de::Error>) -> ParamError {
     let path = err.path().to_string();
     let msg = err.inner().message().to_string();
     if let Some(rest) = msg.strip_prefix("unknown field `") {
@@ -191,7 +191,6 @@ fn deser_error(err: serde_path_to_error::Error<toml::de::Error>, table: &Table) 
             message: "is missing".into(),
         };
     }
-    let _ = table;
     ParamError::BadValue {
         key: path,
         message: msg,
@@ -228,17 +227,18 @@ fn check_sections(base: &Table, over: &Table) -> Result<(), ParamError> {
 
 /// Parse, merge over `base`, apply overrides, deserialize and validate.
 fn resolve(mut table: Table, overrides: &[&str]) -> Result<ValveParams, ParamError> {
-    let base = table.clone();
-    for o in overrides {
-        let (path, value) = parse_override(o)?;
-        apply_override(&mut table, &path, value)?;
+    if !overrides.is_empty() {
+        let base = table.clone();
+        for o in overrides {
+            let (path, value) = parse_override(o)?;
+            apply_override(&mut table, &path, value)?;
+        }
+        check_sections(&base, &table)?;
     }
-    check_sections(&base, &table)?;
     // Integers are accepted where a float is expected (`layers_per_segment = 13`).
     ints_to_floats(&mut table);
-    let de = toml::Value::Table(table.clone());
     let params: ValveParams =
-        serde_path_to_error::deserialize(de).map_err(|e| deser_error(e, &table))?;
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(deser_error)?;
     params.validate()?;
     Ok(params)
 }

@@ -19,36 +19,36 @@ fn check(key: &str, value: f64, range: Range, unit: &str) -> Result<(), ParamErr
     if record(key, range, unit) {
         return Ok(());
     }
-    let (ok, allowed) = match range {
-        Range::NonNegative => (value >= 0.0, ">= 0".to_string()),
-        Range::OpenClosed(lo, hi) => (
-            value > lo && value <= hi,
-            format!("> {} and <= {}", Num(lo), Num(hi)),
-        ),
-        Range::Closed(lo, hi) => (
-            value >= lo && value <= hi,
-            format!(">= {} and <= {}", Num(lo), Num(hi)),
-        ),
+    let ok = match range {
+        Range::NonNegative => value >= 0.0,
+        Range::OpenClosed(lo, hi) => value > lo && value <= hi,
+        Range::Closed(lo, hi) => value >= lo && value <= hi,
     };
     if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ParamError::OutOfRange {
-            key: key.to_string(),
-            value,
-            allowed: format!("must be finite and {allowed} ({unit})"),
-        })
+        return Ok(());
     }
+    // The message only for a value out of range (80 fields are checked on every load).
+    let allowed = match range {
+        Range::NonNegative => ">= 0".to_string(),
+        Range::OpenClosed(lo, hi) => format!("> {} and <= {}", Num(lo), Num(hi)),
+        Range::Closed(lo, hi) => format!(">= {} and <= {}", Num(lo), Num(hi)),
+    };
+    Err(ParamError::OutOfRange {
+        key: key.to_string(),
+        value,
+        allowed: format!("must be finite and {allowed} ({unit})"),
+    })
 }
 
-fn rule(key: &str, value: f64, ok: bool, rule: String) -> Result<(), ParamError> {
+/// A rule between fields; its message is made only when it is broken.
+fn rule(key: &str, value: f64, ok: bool, rule: impl FnOnce() -> String) -> Result<(), ParamError> {
     if ok || RECORDING.with(|r| r.borrow().is_some()) {
         Ok(())
     } else {
         Err(ParamError::CrossField {
             key: key.to_string(),
             value,
-            rule,
+            rule: rule(),
         })
     }
 }
@@ -227,15 +227,12 @@ impl ValveParams {
             check("hysteresis.alpha", h.alpha, NonNegative, "-")?;
             check("hysteresis.beta", h.beta, Range::Closed(-1e6, 1e6), "1/V")?;
             check("hysteresis.gamma", h.gamma, Range::Closed(-1e6, 1e6), "1/V")?;
-            rule(
-                "hysteresis.beta",
-                h.beta,
-                h.beta + h.gamma >= 0.0,
+            rule("hysteresis.beta", h.beta, h.beta + h.gamma >= 0.0, || {
                 format!(
                     "beta + gamma must be >= 0 for a bounded Bouc-Wen loop (gamma = {})",
                     h.gamma
-                ),
-            )?;
+                )
+            })?;
         }
         if let Some(dv) = h.d_v {
             check("hysteresis.d_v", dv, OpenClosed(0.0, 1.0), "m/V")?;
@@ -406,10 +403,12 @@ impl ValveParams {
             "vortex.back_pressure",
             v.back_pressure,
             v.back_pressure < v.supply_pressure,
-            format!(
-                "back pressure must be < supply pressure ({} Pa)",
-                v.supply_pressure
-            ),
+            || {
+                format!(
+                    "back pressure must be < supply pressure ({} Pa)",
+                    v.supply_pressure
+                )
+            },
         )?;
         check(
             "rotary_vortex.max_angle_deg",
@@ -429,29 +428,35 @@ impl ValveParams {
             "first_stage.slot_width",
             f.slot_width,
             f.slot_width < f.jet_width,
-            format!(
-                "slot width must be < jet width ({} m) so that x0 = (J_w - S_w)/2 > 0 (Eq 68)",
-                f.jet_width
-            ),
+            || {
+                format!(
+                    "slot width must be < jet width ({} m) so that x0 = (J_w - S_w)/2 > 0 (Eq 68)",
+                    f.jet_width
+                )
+            },
         )?;
         rule(
             "first_stage.receiver_width",
             f.receiver_width,
             f.receiver_width > f.initial_width(),
-            format!(
-                "receiver width must be > x0 = {} m so that the return orifice is open at null (Eq 69)",
-                f.initial_width()
-            ),
+            || {
+                format!(
+                    "receiver width must be > x0 = {} m so that the return orifice is open at null (Eq 69)",
+                    f.initial_width()
+                )
+            },
         )?;
         rule(
             "operating.return_pressure",
             o.return_pressure,
             o.return_pressure < o.supply_pressure,
-            format!(
-                "return pressure must be < supply pressure ({} Pa = {} bar)",
-                o.supply_pressure,
-                o.supply_pressure / BAR
-            ),
+            || {
+                format!(
+                    "return pressure must be < supply pressure ({} Pa = {} bar)",
+                    o.supply_pressure,
+                    o.supply_pressure / BAR
+                )
+            },
         )?;
         self.validate_losses()?;
         self.validate_second_stage()
