@@ -308,6 +308,30 @@ impl ValveModel {
         }
     }
 
+    /// [`ValveModel::first_stage_terms`] without the derivatives, for the right-hand side:
+    /// `((Q_pa, Q_pb), friction, leakage conductance, flow-force pressure)`. With the
+    /// mechanisms off the flows come from [`Orifices::net_flows`], which leaves out the
+    /// derivatives' divisions (issue 18); with them on, from the full terms.
+    fn first_stage_values(
+        &self,
+        xd: f64,
+        vs: f64,
+        pa: f64,
+        pb: f64,
+        ports: &Ports,
+    ) -> ((f64, f64), f64, f64, f64) {
+        match &self.mechanisms {
+            None => {
+                let q = self.orifices.net_flows(xd, pa, pb, ports.supply, ports.ret);
+                (q, 0.0, 0.0, ports.supply)
+            }
+            Some(_) => {
+                let (fl, (friction, _), g, jet) = self.first_stage_terms(xd, vs, pa, pb, ports);
+                ((fl.q_a, fl.q_b), friction, g, jet)
+            }
+        }
+    }
+
     /// The null operating point: everything at rest, both ports at `P_pae`.
     pub fn null_state(&self) -> [f64; NSTATES] {
         let p = self.null_pressure();
@@ -341,17 +365,7 @@ impl ValveModel {
         let p = &self.params;
         let st = &self.stiffness;
         let (xd, vd, xs, vs, pa, pb, n) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
-        let ((q_a, q_b), friction, g, jet) = match &self.mechanisms {
-            // first_stage_terms' lossless case without the flows' derivatives.
-            None => {
-                let q = self.orifices.net_flows(xd, pa, pb, ports.supply, ports.ret);
-                (q, 0.0, 0.0, ports.supply)
-            }
-            Some(_) => {
-                let (fl, (friction, _), g, jet) = self.first_stage_terms(xd, vs, pa, pb, ports);
-                ((fl.q_a, fl.q_b), friction, g, jet)
-            }
-        };
+        let ((q_a, q_b), friction, g, jet) = self.first_stage_values(xd, vs, pa, pb, ports);
         let (ff, _) = self.flow_force.eval(xd, jet)?;
         let (ffs, _) = self.metering.spool_force(xs, ports);
         let (leak_a, leak_b) = if g > 0.0 {

@@ -45,8 +45,11 @@ fn root_fast(x: f64, n: usize) -> f64 {
     }
 }
 
+/// The least rate estimate diffsol's test keeps (its estimate is raised to this first).
+const MIN_ETA: f64 = 1e4 * f64::EPSILON;
+
 /// The number of deferred powers from which `eta^(0.8^k)` rounds to 1 for every `eta` the
-/// test keeps (`1e4 eps` to `rate / (1 - rate) < 1 / eps`, so `|ln eta| < 37`, and
+/// test keeps ([`MIN_ETA`] to `rate / (1 - rate) < 1 / eps`, so `|ln eta| < 37`, and
 /// `37 * 0.8^200 < 2e-18`, below half an ulp of 1).
 const DEFERRED: usize = 200;
 
@@ -125,9 +128,8 @@ impl Convergence {
     /// The first iteration's test `eta^0.8 norm < tol` with the power deferred.
     #[inline(always)]
     fn first_converged(&mut self, norm: f64) -> bool {
-        let min_eta = 1e4 * f64::EPSILON;
-        if self.pending == 0 && self.eta < min_eta {
-            self.eta = min_eta;
+        if self.pending == 0 && self.eta < MIN_ETA {
+            self.eta = MIN_ETA;
         }
         self.pending += 1;
         if self.pending >= DEFERRED {
@@ -173,9 +175,8 @@ impl Convergence {
             }
             Some(_) => {}
             None => {
-                let min_eta = 1e4 * f64::EPSILON;
-                if self.eta < min_eta {
-                    self.eta = min_eta;
+                if self.eta < MIN_ETA {
+                    self.eta = MIN_ETA;
                 }
                 self.eta = self.eta.powf(0.8);
             }
