@@ -14,6 +14,10 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Also flush every output file to disk before it replaces the old one, so that a
+    /// power cut, not only a kill, leaves the old file or the new one (0.2-0.4 ms a file).
+    #[arg(long, global = true)]
+    fsync: bool,
 }
 
 /// Each command's arguments are built only when that command runs (`defer`): building all
@@ -62,6 +66,7 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    phsv_io::atomic::set_flush_to_disk(cli.fsync);
     let result = match cli.command {
         Command::Report(a) => cmd::report::run(&a),
         Command::Params(a) => cmd::params::run(&a),

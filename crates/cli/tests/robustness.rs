@@ -364,6 +364,21 @@ fn d3_m3_special_outputs_and_modes() {
     // The test runs under the caller's umask; 0600 would mean a private temporary mode.
     assert_ne!(mode, 0o600, "step.svg mode {mode:o}");
     assert_eq!(mode & 0o200, 0o200);
+    // Flushing to disk (`--fsync`, before or after the command) changes no byte written.
+    let sim = ["simulate", "--duration", "0.01", "--rate", "1000"];
+    ok_in(p, &[&sim[..], &["--out", "plain"]].concat());
+    ok_in(p, &[&["--fsync"], &sim[..], &["--out", "flushed"]].concat());
+    ok_in(p, &[&sim[..], &["--out", "flushed2", "--fsync"]].concat());
+    for f in ["simulate.csv", "simulate.h5", "simulate.svg"] {
+        let plain = std::fs::read(p.join("plain").join(f)).unwrap();
+        for dir in ["flushed", "flushed2"] {
+            assert_eq!(
+                std::fs::read(p.join(dir).join(f)).unwrap(),
+                plain,
+                "{dir}/{f}"
+            );
+        }
+    }
 }
 
 /// M5, M8: huge numbers stay short in messages; a section written as an array is named.

@@ -2,9 +2,10 @@
 //! all, new files respect the umask, and nothing but the named file is touched.
 //!
 //! [`write`] follows these rules (README, "Output files"):
-//! * a regular file (or a new name) is written to a temporary file beside it, flushed to
-//!   disk and renamed over the name: a reader never sees half a file, a failure leaves
-//!   the old file as it was;
+//! * a regular file (or a new name) is written to a temporary file beside it and renamed
+//!   over the name: a reader never sees half a file, a failure or a kill leaves the old
+//!   file as it was; with [`set_flush_to_disk`] (`phsv --fsync`) the temporary file is
+//!   also flushed to disk before the rename, so that a power cut does too;
 //! * a symbolic link is followed: the file it points to is replaced, the link stays;
 //! * a character or block device (`/dev/null`) is written directly;
 //! * a folder, a FIFO or a socket is refused;
@@ -19,6 +20,31 @@ use std::fs::{self, OpenOptions};
 use std::io::Write as _;
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Whether [`write`] flushes each file to disk before renaming it over its name.
+static FLUSH_TO_DISK: AtomicBool = AtomicBool::new(false);
+
+/// Make every later [`write`] of this process flush the file to disk (`fsync`) before it
+/// renames it over the name, or stop doing so (the default).
+///
+/// Without it a kill still leaves the old file or the new one, never half of one (the
+/// rename is atomic), and the kernel writes the file out within its writeback delay
+/// (ext4 and btrfs start writing a file renamed over another at the rename, and commit
+/// its data before the rename); what the flush adds is the same guarantee after a power
+/// cut or a kernel crash on any file system. Not flushing is the choice of the tools an
+/// engineer's outputs usually come from (HDF5, NumPy, Matplotlib); editors and databases
+/// flush. The price of flushing on this project's machine: 0.2–0.4 ms a file, waited
+/// for one after another by the disk (issue 18: 0.3 ms of a 5 ms `phsv simulate` on a
+/// quiet machine, 0.9 ms on a busy one).
+pub fn set_flush_to_disk(on: bool) {
+    FLUSH_TO_DISK.store(on, Ordering::Relaxed);
+}
+
+/// Whether [`write`] flushes files to disk ([`set_flush_to_disk`]).
+pub fn flush_to_disk() -> bool {
+    FLUSH_TO_DISK.load(Ordering::Relaxed)
+}
 
 fn err(path: &Path, what: &str, cause: std::io::Error) -> IoError {
     IoError::File {
@@ -83,7 +109,18 @@ fn clean_stale(dir: &Path, name: &str) {
 }
 
 /// Write `bytes` to `path` by the rules of this module; the folder is created if needed.
+/// The file is flushed to disk first if [`set_flush_to_disk`] asked for it.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    write_with(path, bytes, flush_to_disk())
+}
+
+/// [`write`], always flushing the file to disk before the rename: for what a later run
+/// relies on after a crash, such as a grid's checkpoint.
+pub fn write_durable(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
+    write_with(path, bytes, true)
+}
+
+fn write_with(path: &Path, bytes: &[u8], flush: bool) -> Result<(), IoError> {
     let target = resolve(path)?;
     match fs::metadata(&target) {
         Ok(m) if m.is_dir() => {
@@ -135,7 +172,7 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
             .open(&tmp)
             .map_err(|e| err(&tmp, "creating a temporary file", e))?;
         f.write_all(bytes)
-            .and_then(|()| f.sync_all())
+            .and_then(|()| if flush { f.sync_all() } else { Ok(()) })
             .map_err(|e| err(&target, "writing", e))?;
         fs::rename(&tmp, &target).map_err(|e| err(&target, "moving the finished file in", e))
     })();
@@ -148,12 +185,31 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
 /// What makes the bytes of one file for [`write_each`].
 pub type MakeFile<'a, E> = dyn Fn() -> Result<Vec<u8>, E> + Sync + 'a;
 
-/// Make and write several files at once, each on a thread of its own and each by the
-/// rules of [`write`]: one file's flush to disk (0.2–0.8 ms on a virtual disk) overlaps
-/// the making of another (issue 18). Every file is attempted, whatever happens to the
-/// others; the first error in the order given is returned.
+/// Make and write several files, each by the rules of [`write`]. Every file is attempted,
+/// whatever happens to the others; the first error in the order given is returned.
+///
+/// When files are flushed to disk ([`set_flush_to_disk`]) each is made and written on a
+/// thread of its own, so that one file's flush (0.2–0.8 ms on a virtual disk) overlaps the
+/// making of another; otherwise they are made one after the other, which takes as long
+/// and half the CPU time (issue 18).
 pub fn write_each<E: From<IoError> + Send>(files: &[(&Path, &MakeFile<'_, E>)]) -> Result<(), E> {
-    let one = |path: &Path, make: &MakeFile<'_, E>| -> Result<(), E> { Ok(write(path, &make()?)?) };
+    write_each_with(files, flush_to_disk())
+}
+
+fn write_each_with<E: From<IoError> + Send>(
+    files: &[(&Path, &MakeFile<'_, E>)],
+    flush: bool,
+) -> Result<(), E> {
+    let one = |path: &Path, make: &MakeFile<'_, E>| -> Result<(), E> {
+        Ok(write_with(path, &make()?, flush)?)
+    };
+    if !flush {
+        // `and` keeps the first error; every file is still made and written.
+        return files
+            .iter()
+            .map(|&(path, make)| one(path, make))
+            .fold(Ok(()), Result::and);
+    }
     let Some(((first, make_first), rest)) = files.split_first() else {
         return Ok(());
     };
@@ -185,6 +241,24 @@ mod tests {
     use std::os::unix::fs::PermissionsExt;
 
     #[test]
+    fn flushed_and_durable_writes_follow_the_same_rules() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("out.h5");
+        write_with(&p, b"one", true).unwrap();
+        write_durable(&p, b"two").unwrap();
+        assert_eq!(fs::read(&p).unwrap(), b"two");
+        assert_eq!(
+            fs::read_dir(d.path()).unwrap().count(),
+            1,
+            "no temporary left"
+        );
+        assert!(
+            write_durable(d.path(), b"x").is_err(),
+            "a folder is refused"
+        );
+    }
+
+    #[test]
     fn new_files_respect_the_umask_and_replace_whole() {
         let d = tempfile::tempdir().unwrap();
         let p = d.path().join("sub/out.txt");
@@ -207,6 +281,13 @@ mod tests {
     /// left behind.
     #[test]
     fn write_each_writes_every_file_and_reports_the_first_failure() {
+        // Both ways: one after the other (not flushing), and threads (flushing).
+        for flush in [false, true] {
+            write_each_reports(flush);
+        }
+    }
+
+    fn write_each_reports(flush: bool) {
         let d = tempfile::tempdir().unwrap();
         let (a, b, c, e) = (
             d.path().join("a.csv"),
@@ -225,7 +306,7 @@ mod tests {
         };
         let files: [(&Path, &MakeFile<'_, IoError>); 4] =
             [(&a, &one), (&b, &one), (&c, &three), (&e, &fails)];
-        let err = write_each(&files).unwrap_err().to_string();
+        let err = write_each_with(&files, flush).unwrap_err().to_string();
         assert!(
             err.contains("is a folder") && err.contains(&b.display().to_string()),
             "{err}"
@@ -238,12 +319,12 @@ mod tests {
             3,
             "a.csv, b/, c.svg only"
         );
-        let err = write_each(&[(&a, &one), (&e, &fails)])
+        let err = write_each_with(&[(&a, &one), (&e, &fails)], flush)
             .unwrap_err()
             .to_string();
         assert!(err.contains("could not be made"), "{err}");
         let none: [(&Path, &MakeFile<'_, IoError>); 0] = [];
-        assert!(write_each(&none).is_ok());
+        assert!(write_each_with(&none, flush).is_ok());
     }
 
     #[test]

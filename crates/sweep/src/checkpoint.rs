@@ -86,8 +86,10 @@ impl Checkpoint for FileCheckpoint {
         Ok(Some(saved.data))
     }
 
+    /// Saved flushed to disk whatever [`phsv_io::atomic::set_flush_to_disk`] says: a run
+    /// resumes from it after a crash too.
     fn save(&mut self, file: &GridFile) -> Result<(), SweepError> {
-        file.write(&self.path)?;
+        phsv_io::atomic::write_durable(&self.path, &file.to_bytes()?)?;
         self.written = true;
         Ok(())
     }

@@ -353,7 +353,8 @@ impl ValveModel {
     }
 
     /// [`ValveModel::rhs`] at other port pressures (supply, return, load): the FMU's
-    /// inputs and the operating points of the linearisation.
+    /// inputs and the operating points of the linearisation. `x` and `out` have
+    /// [`NSTATES`] components; other lengths are refused.
     pub fn rhs_at(
         &self,
         x: &[f64],
@@ -362,9 +363,35 @@ impl ValveModel {
         ports: &Ports,
         out: &mut [f64],
     ) -> Result<(), ValveError> {
+        let (nx, nout) = (x.len(), out.len());
+        match (
+            <&[f64; NSTATES]>::try_from(x),
+            <&mut [f64; NSTATES]>::try_from(out),
+        ) {
+            (Ok(x), Ok(out)) => self.state_rhs(x, v, dv, ports, out),
+            _ => Err(ValveError::BadInput {
+                message: format!(
+                    "the right-hand side takes a state of {NSTATES} components and gives as \
+                     many; got {nx} and room for {nout}"
+                ),
+            }),
+        }
+    }
+
+    /// [`ValveModel::rhs_at`] on fixed-size arrays: the integrators' entry, with no length
+    /// to check on any component (issue 18).
+    #[inline(always)]
+    pub fn state_rhs(
+        &self,
+        x: &[f64; NSTATES],
+        v: f64,
+        dv: f64,
+        ports: &Ports,
+        out: &mut [f64; NSTATES],
+    ) -> Result<(), ValveError> {
         let p = &self.params;
         let st = &self.stiffness;
-        let (xd, vd, xs, vs, pa, pb, n) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6]);
+        let [xd, vd, xs, vs, pa, pb, n] = *x;
         let ((q_a, q_b), friction, g, jet) = self.first_stage_values(xd, vs, pa, pb, ports);
         let (ff, _) = self.flow_force.eval(xd, jet)?;
         let (ffs, _) = self.metering.spool_force(xs, ports);

@@ -262,6 +262,29 @@ fn non_finite_input_is_refused() {
     assert!(e.to_string().contains("strictly increasing"), "{e}");
 }
 
+/// The slice entry of the right-hand side refuses a state or an output of another length
+/// than the model's 7 (it used to panic on an index), and gives the array entry's values.
+#[test]
+fn rhs_of_a_wrong_length_is_refused() {
+    let m = model("mark1", &[]);
+    let x = m.null_state();
+    let mut out = [0.0; 7];
+    for (xs, n) in [(&x[..6], 7), (&x[..], 6), (&[0.0; 8][..], 7)] {
+        let e = m.rhs(xs, 1.0, 0.0, &mut vec![0.0; n]).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(e, ValveError::BadInput { .. })
+                && text.contains("7 components")
+                && text.contains(&format!("got {} and room for {n}", xs.len())),
+            "{text}"
+        );
+    }
+    let mut fixed = [0.0; 7];
+    m.rhs(&x, 1.0, 0.0, &mut out).unwrap();
+    m.state_rhs(&x, 1.0, 0.0, m.ports(), &mut fixed).unwrap();
+    assert_eq!(out, fixed);
+}
+
 /// Unphysical parameters (supply below return) are refused when the model is built.
 #[test]
 fn supply_below_return_is_refused() {

@@ -113,7 +113,7 @@ impl System<NSTATES> for ValveEquations<'_> {
     fn rhs(&self, x: &[f64; NSTATES], t: f64, out: &mut [f64; NSTATES]) {
         self.rhs_evaluations.set(self.rhs_evaluations.get() + 1);
         let (v, dv) = self.drive(t);
-        if let Err(err) = self.model.rhs(x, v, dv, out) {
+        if let Err(err) = self.model.state_rhs(x, v, dv, self.model.ports(), out) {
             self.record(err);
             out.fill(f64::NAN);
         }
