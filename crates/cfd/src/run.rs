@@ -158,25 +158,23 @@ pub fn check_mesh(of: &OpenFoam, dir: &Path, case: &CaseFiles) -> Result<MeshChe
     parse_check_mesh(&text, &p)
 }
 
-/// Write `bytes` to `path` atomically (a temporary file in the same folder, renamed).
+/// Write `bytes` to `path` by the project's output rules ([`phsv_io::atomic::write`]:
+/// whole or not at all, umask respected, flushed to disk with `--fsync`).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CfdError> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| CfdError::file(dir, e))?;
-    let mut b = tempfile::Builder::new();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        // Like a plain create: 0666 less the umask (a temporary file is 0600 otherwise).
-        b.permissions(std::fs::Permissions::from_mode(0o666));
+    phsv_io::atomic::write(path, bytes).map_err(|e| io_error(path, e))
+}
+
+/// [`write_atomic`], always flushed to disk: a case's result, which marks it finished
+/// for a resumed sweep after a crash too.
+fn write_durable(path: &Path, bytes: &[u8]) -> Result<(), CfdError> {
+    phsv_io::atomic::write_durable(path, bytes).map_err(|e| io_error(path, e))
+}
+
+fn io_error(path: &Path, e: phsv_io::IoError) -> CfdError {
+    match e {
+        phsv_io::IoError::File { path, cause } => CfdError::file(path, cause),
+        other => CfdError::file(path, std::io::Error::other(other.to_string())),
     }
-    let mut tmp = b.tempfile_in(dir).map_err(|e| CfdError::file(dir, e))?;
-    std::io::Write::write_all(&mut tmp, bytes).map_err(|e| CfdError::file(path, e))?;
-    tmp.persist(path)
-        .map_err(|e| CfdError::file(path, e.error))?;
-    Ok(())
 }
 
 /// The finished result stored in `dir`, if it belongs to the case with `fingerprint`.
@@ -307,7 +305,7 @@ pub fn store(dir: &Path, r: &CaseResult) -> Result<(), CfdError> {
         line: 0,
         message: e.to_string(),
     })?;
-    write_atomic(&dir.join(RESULT_FILE), (json + "\n").as_bytes())
+    write_durable(&dir.join(RESULT_FILE), (json + "\n").as_bytes())
 }
 
 /// The result of a case whose files on disk are exactly `case`'s and whose last

@@ -105,4 +105,22 @@ mod tests {
         use clap::CommandFactory;
         super::Cli::command().debug_assert();
     }
+
+    /// `--fsync` is read wherever it stands: before the command, after it, after a
+    /// subcommand of it; without it nothing is flushed.
+    #[test]
+    fn fsync_is_taken_anywhere_on_the_line() {
+        use clap::Parser;
+        let parse = |args: &[&str]| super::Cli::try_parse_from(args).map(|c| c.fsync);
+        for args in [
+            &["phsv", "--fsync", "simulate"][..],
+            &["phsv", "simulate", "--fsync"],
+            &["phsv", "simulate", "--duration", "1", "--fsync", "--json"],
+            &["phsv", "vortex", "compare", "--fsync"],
+        ] {
+            assert!(matches!(parse(args), Ok(true)), "{args:?}");
+        }
+        assert!(matches!(parse(&["phsv", "simulate"]), Ok(false)));
+        assert!(parse(&["phsv", "simulate", "--fsync=maybe"]).is_err());
+    }
 }

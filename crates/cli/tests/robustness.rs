@@ -197,11 +197,16 @@ fn p4_c1_c2_checkpoints_of_other_runs_are_refused() {
         &[&grid[..], &["--shard", "1/2", "--output", "b.h5"]].concat(),
         &["b.partial.h5", "shard 0/1", "shard 1/2"],
     );
-    // The same run resumes from it (all rows done) and finishes identically.
+    // The same run resumes from it (all rows done) and finishes identically; the
+    // checkpoint goes once the result is written.
     ok_in(p, &[&grid[..], &["--output", "b.h5"]].concat());
     assert_eq!(
         std::fs::read(p.join("a.h5")).unwrap(),
         std::fs::read(p.join("b.h5")).unwrap()
+    );
+    assert!(
+        !p.join("b.partial.h5").exists(),
+        "the checkpoint is removed"
     );
 }
 

@@ -189,7 +189,7 @@ pub type MakeFile<'a, E> = dyn Fn() -> Result<Vec<u8>, E> + Sync + 'a;
 /// whatever happens to the others; the first error in the order given is returned.
 ///
 /// When files are flushed to disk ([`set_flush_to_disk`]) each is made and written on a
-/// thread of its own, so that one file's flush (0.2–0.8 ms on a virtual disk) overlaps the
+/// thread of its own, so that one file's flush (0.2–0.4 ms on this machine) overlaps the
 /// making of another; otherwise they are made one after the other, which takes as long
 /// and half the CPU time (issue 18).
 pub fn write_each<E: From<IoError> + Send>(files: &[(&Path, &MakeFile<'_, E>)]) -> Result<(), E> {

@@ -13,7 +13,7 @@ pub trait Checkpoint {
     fn load(&mut self, fresh: &GridFile) -> Result<Option<GridData>, SweepError>;
     /// Keep the rows done so far.
     fn save(&mut self, file: &GridFile) -> Result<(), SweepError>;
-    /// The run finished: the checkpoint is no longer needed.
+    /// The run's result is written: the checkpoint is no longer needed.
     fn finish(&mut self) -> Result<(), SweepError>;
 }
 
@@ -123,6 +123,10 @@ impl Progress for Silent {}
 /// Evaluate the rows of `shard` (resuming from `checkpoint`), saving to it after every
 /// block of about a twentieth of the rows (at least one row per thread); returns the
 /// finished grid file.
+///
+/// The checkpoint is left in place: write the result ([`GridFile::write_durable`]), then
+/// call the checkpoint's [`Checkpoint::finish`], so that neither a kill nor a crash
+/// between the two loses the rows.
 pub fn run(
     ev: &Evaluator,
     shard: Shard,
@@ -158,6 +162,5 @@ pub fn run(
         file.data = file.data.with(done);
         checkpoint.save(&file)?;
     }
-    checkpoint.finish()?;
     Ok(file)
 }

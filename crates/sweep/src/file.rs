@@ -91,6 +91,13 @@ impl GridFile {
         Ok(phsv_io::atomic::write(path, &self.to_bytes()?)?)
     }
 
+    /// Write the file atomically and flushed to disk, whatever
+    /// [`phsv_io::atomic::set_flush_to_disk`] says: a run's result, before the checkpoint
+    /// it replaces is removed.
+    pub fn write_durable(&self, path: &Path) -> Result<(), SweepError> {
+        Ok(phsv_io::atomic::write_durable(path, &self.to_bytes()?)?)
+    }
+
     /// Read and check a grid file: every dataset present with the right size, row
     /// indices whole numbers inside the grid, each once.
     pub fn read(path: &Path) -> Result<Self, SweepError> {

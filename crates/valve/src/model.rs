@@ -347,7 +347,8 @@ impl ValveModel {
     }
 
     /// Right-hand side `x' = f(x, V, V')` with `V`, `V'` the delayed demand and its rate.
-    /// Fails only when the flow-force model cannot answer (a table query out of range).
+    /// Fails when the flow-force model cannot answer (a table query out of range), or when
+    /// `x` or `out` does not have [`NSTATES`] components.
     pub fn rhs(&self, x: &[f64], v: f64, dv: f64, out: &mut [f64]) -> Result<(), ValveError> {
         self.rhs_at(x, v, dv, &self.ports, out)
     }
@@ -425,7 +426,8 @@ impl ValveModel {
         Ok(())
     }
 
-    /// Analytic Jacobian `df/dx` (row-major 7×7).
+    /// Analytic Jacobian `df/dx` (row-major 7×7); a state of another length than
+    /// [`NSTATES`] is refused.
     pub fn jacobian(
         &self,
         x: &[f64],
@@ -444,6 +446,12 @@ impl ValveModel {
         ports: &Ports,
     ) -> Result<[[f64; NSTATES]; NSTATES], ValveError> {
         use idx::*;
+        let x: &[f64; NSTATES] = x.try_into().map_err(|_| ValveError::BadInput {
+            message: format!(
+                "the Jacobian takes a state of {NSTATES} components, not {}",
+                x.len()
+            ),
+        })?;
         let p = &self.params;
         let st = &self.stiffness;
         let (xd, vs, pa, pb, n) = (x[XD], x[VS], x[PA], x[PB], x[N]);

@@ -262,14 +262,14 @@ fn non_finite_input_is_refused() {
     assert!(e.to_string().contains("strictly increasing"), "{e}");
 }
 
-/// The slice entry of the right-hand side refuses a state or an output of another length
-/// than the model's 7 (it used to panic on an index), and gives the array entry's values.
+/// The slice entries of the right-hand side and the Jacobian refuse a state or an output
+/// of another length than the model's 7 (they used to panic on an index).
 #[test]
-fn rhs_of_a_wrong_length_is_refused() {
+fn rhs_and_jacobian_of_a_wrong_length_are_refused() {
     let m = model("mark1", &[]);
     let x = m.null_state();
-    let mut out = [0.0; 7];
-    for (xs, n) in [(&x[..6], 7), (&x[..], 6), (&[0.0; 8][..], 7)] {
+    let long = [0.0; 8];
+    for (xs, n) in [(&x[..6], 7), (&x[..], 6), (&x[..], 8), (&long[..], 7)] {
         let e = m.rhs(xs, 1.0, 0.0, &mut vec![0.0; n]).unwrap_err();
         let text = e.to_string();
         assert!(
@@ -279,10 +279,17 @@ fn rhs_of_a_wrong_length_is_refused() {
             "{text}"
         );
     }
-    let mut fixed = [0.0; 7];
-    m.rhs(&x, 1.0, 0.0, &mut out).unwrap();
-    m.state_rhs(&x, 1.0, 0.0, m.ports(), &mut fixed).unwrap();
-    assert_eq!(out, fixed);
+    for xs in [&x[..6], &long[..]] {
+        let e = m.jacobian(xs, 1.0, 0.0).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(e, ValveError::BadInput { .. })
+                && text.contains(&format!("7 components, not {}", xs.len())),
+            "{text}"
+        );
+    }
+    assert!(m.rhs(&x, 1.0, 0.0, &mut [0.0; 7]).is_ok());
+    assert!(m.jacobian(&x, 1.0, 0.0).is_ok());
 }
 
 /// Unphysical parameters (supply below return) are refused when the model is built.

@@ -5,7 +5,7 @@ use crate::common::{Common, model, print_json, progress_bar, write_atomic};
 use anyhow::{Result, bail};
 use phsv_params::BAR;
 use phsv_report::figures;
-use phsv_sweep::checkpoint::{FileCheckpoint, Progress, run as run_grid};
+use phsv_sweep::checkpoint::{Checkpoint, FileCheckpoint, Progress, run as run_grid};
 use phsv_sweep::{Evaluator, GridData, GridFile, GridSpec, Shard};
 use phsv_valve::design::{self, nonlinear_bandwidth};
 use phsv_valve::tradeoff::TradeoffBase;
@@ -210,7 +210,9 @@ pub fn run(a: &Args) -> Result<()> {
     };
     let done = run_grid(&ev, shard, &mut checkpoint, &bar)?;
     bar.bar.finish_and_clear();
-    done.write(&out)?;
+    // The result on disk first, then the checkpoint goes.
+    done.write_durable(&out)?;
+    checkpoint.finish()?;
     let mut figures = vec![];
     let mut data_csv = None;
     if sn == 1 {
