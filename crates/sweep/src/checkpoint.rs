@@ -86,10 +86,10 @@ impl Checkpoint for FileCheckpoint {
         Ok(Some(saved.data))
     }
 
-    /// Saved flushed to disk whatever [`phsv_io::atomic::set_flush_to_disk`] says: a run
-    /// resumes from it after a crash too.
+    /// Saved flushed to disk ([`GridFile::write_durable`]): a run resumes from it after a
+    /// crash too.
     fn save(&mut self, file: &GridFile) -> Result<(), SweepError> {
-        phsv_io::atomic::write_durable(&self.path, &file.to_bytes()?)?;
+        file.write_durable(&self.path)?;
         self.written = true;
         Ok(())
     }
