@@ -2,7 +2,7 @@
 # The valve FMU checked by a real FMI client: FMPy validates it, simulates a 30 V step
 # and a 50 Hz sine against `phsv simulate` (within 1e-4 of the peak spool displacement)
 # and co-simulates the valve with an actuator in a position loop
-# (examples/fmu/check_fmu.py). Called from .ci/run; needs libclang for fmi-sys's bindgen.
+# (examples/fmu/check_fmu.py). Called from .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

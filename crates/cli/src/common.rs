@@ -64,6 +64,41 @@ impl Common {
 
 /// Write `bytes` to `path` by the output rules of [`phsv_io::atomic`]: whole or not at
 /// all, umask respected, links followed, nothing else touched.
+/// Check an output file named on the command line before any work: its extension must be
+/// one of `extensions` (so that a typo such as `notes.txt` never replaces a file of
+/// another kind), and it must not be one of the command's `inputs` (a table is never
+/// rewritten in place).
+pub fn check_output_file(
+    option: &str,
+    path: &Path,
+    extensions: &[&str],
+    inputs: &[&Path],
+) -> Result<()> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if !extensions.contains(&ext) {
+        anyhow::bail!(
+            "{option} {}: the extension must be one of .{} (the file's format is chosen by it)",
+            path.display(),
+            extensions.join(", .")
+        );
+    }
+    use std::os::unix::fs::MetadataExt;
+    if let Ok(out) = std::fs::metadata(path) {
+        for input in inputs {
+            if let Ok(i) = std::fs::metadata(input)
+                && (i.dev(), i.ino()) == (out.dev(), out.ino())
+            {
+                anyhow::bail!(
+                    "{option} {}: is the input file {}; write to another file (the input is never rewritten in place)",
+                    path.display(),
+                    input.display()
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(phsv_io::atomic::write(path, bytes)?)
 }

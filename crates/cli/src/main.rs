@@ -21,7 +21,8 @@ struct Cli {
 }
 
 /// Each command's arguments are built only when that command runs (`defer`): building all
-/// eighteen took about 0.3 ms of every run (issue 18).
+/// eighteen took about 0.3 ms of every run (issue 18). Commands with signed numeric
+/// options take negative numbers as values (`--demand -10`, `--trim-start -1`).
 #[derive(Debug, Subcommand)]
 #[command(defer = true)]
 enum Command {
@@ -34,22 +35,31 @@ enum Command {
     /// Deflector flow force (linear or table) and flow recovery; convert or generate tables.
     Jet(cmd::jet::Args),
     /// Simulate the nonlinear valve (time series to CSV and HDF5, figure).
+    #[command(allow_negative_numbers = true)]
     Simulate(cmd::valve::SimulateArgs),
     /// Step response of the nonlinear valve.
+    #[command(allow_negative_numbers = true)]
     Step(cmd::valve::StepArgs),
     /// Frequency response (Bode) of the nonlinear valve at one or several pressures.
+    #[command(allow_negative_numbers = true)]
     Bode(cmd::valve::BodeArgs),
     /// Hysteresis loop: spool displacement against demand at low frequency.
+    #[command(allow_negative_numbers = true)]
     Loop(cmd::valve::LoopArgs),
     /// Linearised (Eq 130) and reduced (Eq 137) models, compared with the nonlinear one.
+    #[command(allow_negative_numbers = true)]
     Linear(cmd::linear::Args),
     /// Design trade-off of chapter 5: one design, or a (shardable, resumable) grid.
+    #[command(allow_negative_numbers = true)]
     Tradeoff(cmd::tradeoff::Args),
     /// Design search: largest bandwidth at a required stroke, and the Pareto front.
+    #[command(allow_negative_numbers = true)]
     Optimize(cmd::optimize::Args),
     /// Fit Bouc–Wen hysteresis to a measured loop (CSV or HDF5).
+    #[command(allow_negative_numbers = true)]
     Fit(Box<cmd::fit::Args>),
     /// Fit the valve model to a prototype's measurements and predict the rest.
+    #[command(allow_negative_numbers = true)]
     Calibrate(Box<cmd::calibrate::Args>),
     /// Lumped vortex valves (Appendix A): compare, characteristic, calibrate.
     Vortex(cmd::vortex::Args),
@@ -57,6 +67,7 @@ enum Command {
     Merge(cmd::merge::Args),
     /// Virtual ISO 10770-1 test bench: flow, pressure gain, leakage, step and frequency
     /// response of the nonlinear valve as a one-page datasheet.
+    #[command(allow_negative_numbers = true)]
     Datasheet(cmd::datasheet::Args),
     /// The valve as an FMI 2.0 Co-Simulation FMU (Simulink, Amesim, Dymola, OpenModelica).
     Fmu(cmd::fmu::Args),

@@ -1,35 +1,43 @@
 //! Every command that draws a figure writes its data beside it: `NAME.csv` and `NAME.h5`
 //! (the same SI columns, each with its unit), and nothing else in the folder.
 
+use std::path::Path;
 use std::process::Command;
+
+/// The commands that draw a figure, and the stem of their files.
+const CASES: &[(&[&str], &str)] = &[
+    (&["step"], "step"),
+    (&["loop"], "loop"),
+    (&["bode", "--pressures", "140,70", "--points", "12"], "bode"),
+    (&["linear"], "linear"),
+    (&["jet"], "jet"),
+    (&["stiffness"], "stiffness"),
+    (&["vortex", "compare"], "vortex-compare"),
+];
+
+/// Runs `args` with `--out DIR/STEM --json` and returns the JSON it printed.
+fn run(dir: &Path, args: &[&str], stem: &str) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_phsv"))
+        .args(args)
+        .arg("--out")
+        .arg(dir.join(stem))
+        .arg("--json")
+        .output()
+        .expect("run phsv");
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
 
 #[test]
 fn figure_commands_write_csv_and_hdf5_beside_the_svg() {
     let d = tempfile::tempdir().unwrap();
-    let cases: &[(&[&str], &str)] = &[
-        (&["step"], "step"),
-        (&["loop"], "loop"),
-        (&["bode", "--pressures", "140,70", "--points", "12"], "bode"),
-        (&["linear"], "linear"),
-        (&["jet"], "jet"),
-        (&["stiffness"], "stiffness"),
-        (&["vortex", "compare"], "vortex-compare"),
-    ];
-    for (args, stem) in cases {
+    for (args, stem) in CASES {
         let out = d.path().join(stem);
-        let o = Command::new(env!("CARGO_BIN_EXE_phsv"))
-            .args(*args)
-            .arg("--out")
-            .arg(&out)
-            .arg("--json")
-            .output()
-            .expect("run phsv");
-        assert!(
-            o.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let v = run(d.path(), args, stem);
         let csv = out.join(format!("{stem}.csv"));
         let h5 = out.join(format!("{stem}.h5"));
         assert_eq!(v["data"]["csv"].as_str(), csv.to_str(), "{args:?}");
@@ -68,19 +76,28 @@ fn figure_commands_write_csv_and_hdf5_beside_the_svg() {
             );
         }
     }
-    // And the figures themselves pass the visual check (python3 only; CI always has it).
-    if Command::new("python3").arg("--version").output().is_ok() {
-        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.ci/visual.py");
-        let out = Command::new("python3")
-            .arg(script)
-            .arg(d.path())
-            .arg("--no-browser")
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stdout)
-        );
+}
+
+#[test]
+#[cfg_attr(
+    not(phsv_python),
+    ignore = "needs python3 (the figure check .ci/visual.py)"
+)]
+fn every_commands_figure_passes_the_visual_check() {
+    let d = tempfile::tempdir().unwrap();
+    for (args, stem) in CASES {
+        run(d.path(), args, stem);
     }
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.ci/visual.py");
+    let out = Command::new(option_env!("PHSV_PYTHON_FOUND").unwrap_or("python3"))
+        .arg(script)
+        .arg(d.path())
+        .arg("--no-browser")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }

@@ -32,12 +32,9 @@ fn default_report() -> &'static Path {
     })
 }
 
-fn python_has(modules: &str) -> bool {
-    Command::new("python3")
-        .args(["-c", &format!("import {modules}")])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false)
+/// The interpreter `build.rs` found (the Python tests are ignored where there is none).
+fn python() -> &'static str {
+    option_env!("PHSV_PYTHON_FOUND").unwrap_or("python3")
 }
 
 /// Unit suffixes a new key may end in.
@@ -123,17 +120,13 @@ fn a_key_without_a_unit_would_be_refused() {
 }
 
 #[test]
+#[cfg_attr(
+    not(phsv_h5py_pandas),
+    ignore = "needs python3 with h5py, pandas and numpy (pip install h5py pandas; then rebuild)"
+)]
 fn h5py_and_pandas_read_the_report_file() {
-    if !python_has("h5py, pandas") {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must provide python3 with h5py and pandas"
-        );
-        eprintln!("h5py/pandas not available: interop test not run (pip install h5py pandas)");
-        return;
-    }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.ci/h5_interop.py");
-    let out = Command::new("python3")
+    let out = Command::new(python())
         .arg(script)
         .arg(default_report())
         .output()
@@ -147,14 +140,13 @@ fn h5py_and_pandas_read_the_report_file() {
 }
 
 #[test]
+#[cfg_attr(
+    not(phsv_python),
+    ignore = "needs python3 (the figure check .ci/visual.py)"
+)]
 fn the_report_figures_pass_the_visual_check() {
-    if Command::new("python3").arg("--version").output().is_err() {
-        assert!(std::env::var_os("CI").is_none(), "CI must provide python3");
-        eprintln!("python3 not available: visual check not run");
-        return;
-    }
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../.ci/visual.py");
-    let out = Command::new("python3")
+    let out = Command::new(python())
         .arg(script)
         .arg(default_report())
         .arg("--no-browser")

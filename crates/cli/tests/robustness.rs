@@ -468,3 +468,79 @@ fn synthetic_table_covers_the_default_runs() {
         ],
     );
 }
+
+// Issue 30 ("robust past the parsers"): the rows fixed so far.
+
+#[test]
+fn issue30_p1_u2_loss_values_between_off_and_physical_are_refused_naming_the_key() {
+    // 5e-324 Pa s/m^3 panicked in the first stage's flow solve (exit 101).
+    for cmd in ["step", "datasheet"] {
+        refused(
+            &[cmd, "--set", "losses.return_laminar_resistance=5e-324"],
+            &["losses.return_laminar_resistance", "0 (off) or >= 1000"],
+        );
+    }
+    refused(
+        &["step", "--set", "losses.return_orifice_area=1e-300"],
+        &["losses.return_orifice_area", "0 (off) or >="],
+    );
+    // Off (0) and a physical value still run.
+    let d = tempfile::tempdir().unwrap();
+    ok_in(
+        d.path(),
+        &["step", "--set", "losses.return_laminar_resistance=1e9"],
+    );
+}
+
+#[test]
+fn issue30_h1_datasheet_points_are_bounded_before_work() {
+    // --points 100000 ran for more than 120 s; 0 was silently raised to 8.
+    for n in ["100000", "0", "7"] {
+        refused(
+            &["datasheet", "--points", n],
+            &["--points", n, "must be 8..=1000"],
+        );
+    }
+}
+
+#[test]
+fn issue30_u1_negative_numbers_are_values() {
+    // `--demand -10` was "unexpected argument '-1'" with a wrong tip.
+    let d = tempfile::tempdir().unwrap();
+    ok_in(
+        d.path(),
+        &["linear", "--export", "op.json", "--demand", "-10"],
+    );
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.path().join("op.json")).unwrap()).unwrap();
+    assert!(v["a"].is_array(), "{v}");
+}
+
+#[test]
+fn issue30_d1_tables_are_never_rewritten_in_place_nor_written_to_other_kinds() {
+    let d = tempfile::tempdir().unwrap();
+    ok_in(d.path(), &["jet", "generate", "mine.csv"]);
+    let before = std::fs::read(d.path().join("mine.csv")).unwrap();
+    std::fs::write(d.path().join("notes.txt"), "my notes").unwrap();
+    refused_in(
+        d.path(),
+        &["jet", "convert", "mine.csv", "mine.csv"],
+        &["mine.csv", "is the input file"],
+    );
+    refused_in(
+        d.path(),
+        &["jet", "convert", "mine.csv", "notes.txt"],
+        &["notes.txt", "extension must be one of .csv"],
+    );
+    refused_in(
+        d.path(),
+        &["merge", "notes.txt", "mine.csv"],
+        &["notes.txt", "extension must be one of .h5"],
+    );
+    assert_eq!(std::fs::read(d.path().join("mine.csv")).unwrap(), before);
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("notes.txt")).unwrap(),
+        "my notes"
+    );
+    ok_in(d.path(), &["jet", "convert", "mine.csv", "mine.h5"]);
+}

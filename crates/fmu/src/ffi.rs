@@ -1,14 +1,14 @@
-//! The C functions of FMI 2.0 Co-Simulation, typed by `fmi-sys` (the standard's own
-//! headers through bindgen; each function is checked against its `fmi2…TYPE` at compile
-//! time). Every function catches panics and null pointers: a host never crashes
+//! The C functions of FMI 2.0 Co-Simulation, typed by [`crate::fmi2`] (the standard's
+//! headers, declared in Rust; each function is checked against its `fmi2…TYPE` at
+//! compile time). Every function catches panics and null pointers: a host never crashes
 //! because of this library. Errors go to the host's logger with the instance name and
 //! return `fmi2Error`.
 
 // Each function is documented by the FMI 2.0 standard (section 2.1 and 4.2).
 #![allow(non_snake_case, missing_docs, clippy::missing_safety_doc)]
 
+use crate::fmi2::*;
 use crate::instance::Instance;
-use fmi_sys::fmi2::*;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

@@ -1,7 +1,7 @@
 //! # phsv-fmu — the servovalve as an FMI 2.0 Co-Simulation FMU
 //!
 //! The shared library (`cdylib`) exports the `fmi2…` functions of FMI 2.0 for
-//! Co-Simulation ([`ffi`], typed by the standard's headers through `fmi-sys`); they wrap
+//! Co-Simulation ([`ffi`], typed by the standard's headers, declared in [`fmi2`]); they wrap
 //! the nonlinear valve of `phsv-valve` (thesis Eqs 60–77 with the 4-way second stage)
 //! integrated by diffsol's ESDIRK3(4) inside `fmi2DoStep`, with variable communication
 //! steps and the integrator's state carried from step to step ([`cosim`]). The
@@ -18,6 +18,7 @@
 
 pub mod cosim;
 pub mod ffi;
+pub mod fmi2;
 pub mod history;
 pub mod instance;
 pub mod package;

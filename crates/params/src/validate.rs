@@ -13,6 +13,9 @@ enum Range {
     OpenClosed(f64, f64),
     /// `lo <= v <= hi`.
     Closed(f64, f64),
+    /// `v = 0` (the mechanism off) or `lo <= v <= hi`: a value between 0 and `lo` is no
+    /// physical restriction, and it would overflow the quantities derived from it.
+    OffOr(f64, f64),
 }
 
 fn check(key: &str, value: f64, range: Range, unit: &str) -> Result<(), ParamError> {
@@ -23,6 +26,7 @@ fn check(key: &str, value: f64, range: Range, unit: &str) -> Result<(), ParamErr
         Range::NonNegative => value >= 0.0,
         Range::OpenClosed(lo, hi) => value > lo && value <= hi,
         Range::Closed(lo, hi) => value >= lo && value <= hi,
+        Range::OffOr(lo, hi) => value == 0.0 || (value >= lo && value <= hi),
     };
     if value.is_finite() && ok {
         return Ok(());
@@ -32,6 +36,7 @@ fn check(key: &str, value: f64, range: Range, unit: &str) -> Result<(), ParamErr
         Range::NonNegative => ">= 0".to_string(),
         Range::OpenClosed(lo, hi) => format!("> {} and <= {}", Num(lo), Num(hi)),
         Range::Closed(lo, hi) => format!(">= {} and <= {}", Num(lo), Num(hi)),
+        Range::OffOr(lo, hi) => format!("0 (off) or >= {} and <= {}", Num(lo), Num(hi)),
     };
     Err(ParamError::OutOfRange {
         key: key.to_string(),
@@ -495,6 +500,8 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
             Range::NonNegative => (0.0, true, f64::INFINITY),
             Range::OpenClosed(lo, hi) => (lo, false, hi),
             Range::Closed(lo, hi) => (lo, true, hi),
+            // A calibration starts such a mechanism from 0 (off).
+            Range::OffOr(_, hi) => (0.0, true, hi),
         };
         list.push(KeyRange {
             key: key.to_string(),
@@ -506,6 +513,14 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
         true
     })
 }
+
+/// Smallest effective area of a series restriction, m^2 (a 1 µm square, far below the
+/// 0.2 mm nozzle's 3e-8 m^2): below it `K = rho / (2 A^2)` overflows.
+const MIN_RESTRICTION_AREA: f64 = 1e-12;
+
+/// Smallest laminar resistance, Pa s/m^3: at the pilot's ~4e-6 m^3/s it drops 4e-3 Pa, no
+/// restriction at all; below it the restriction's flow `2 dP / R` overflows.
+const MIN_LAMINAR_RESISTANCE: f64 = 1e3;
 
 impl ValveParams {
     /// The ranges the validation enforces on the numeric keys of this (valid) parameter set (the
@@ -527,25 +542,25 @@ impl ValveParams {
         check(
             "losses.supply_orifice_area",
             l.supply_orifice_area,
-            Closed(0.0, 1.0),
+            OffOr(MIN_RESTRICTION_AREA, 1.0),
             "m^2, 0 = none",
         )?;
         check(
             "losses.supply_laminar_resistance",
             l.supply_laminar_resistance,
-            Closed(0.0, 1e20),
+            OffOr(MIN_LAMINAR_RESISTANCE, 1e20),
             "Pa s/m^3, 0 = none",
         )?;
         check(
             "losses.return_orifice_area",
             l.return_orifice_area,
-            Closed(0.0, 1.0),
+            OffOr(MIN_RESTRICTION_AREA, 1.0),
             "m^2, 0 = none",
         )?;
         check(
             "losses.return_laminar_resistance",
             l.return_laminar_resistance,
-            Closed(0.0, 1e20),
+            OffOr(MIN_LAMINAR_RESISTANCE, 1e20),
             "Pa s/m^3, 0 = none",
         )?;
         check(
@@ -575,7 +590,7 @@ impl ValveParams {
         check(
             "losses.spool_leakage_conductance",
             l.spool_leakage_conductance,
-            Closed(0.0, 1e-6),
+            OffOr(1e-20, 1e-6),
             "m^3/(s Pa), 0 = none",
         )?;
         Ok(())

@@ -20,13 +20,14 @@ pub struct Args {
 
 /// Run `phsv datasheet`.
 pub fn run(a: &Args) -> Result<()> {
-    let p = a.common.params()?;
-    let m = model(&p)?;
     let bench = Bench {
         flow_cycle_s: a.cycle,
         frequency_points: a.points,
         ..Bench::default()
     };
+    bench.check()?;
+    let p = a.common.params()?;
+    let m = model(&p)?;
     let pb = progress_bar(6, "datasheet tests", a.common.progress());
     let d = datasheet(&m, &bench, &|| pb.inc(1))?;
     pb.finish_and_clear();

@@ -2,7 +2,7 @@
 //! `phsv jet convert IN OUT` (CSV <-> HDF5); `phsv jet generate OUT` (the synthetic
 //! example table).
 
-use crate::common::{Common, print_json, write_atomic, write_data};
+use crate::common::{Common, check_output_file, print_json, write_atomic, write_data};
 use anyhow::Result;
 use phsv_jet::{JetTable, io, recovery};
 use phsv_params::BAR;
@@ -41,6 +41,9 @@ pub enum Action {
     },
 }
 
+/// The extensions of a jet table file: CSV, or HDF5 ([`io::is_hdf5`]).
+const TABLE_EXTENSIONS: &[&str] = &["csv", "h5", "hdf5", "he5"];
+
 fn write_table(t: &JetTable, out: &Path) -> Result<()> {
     let bytes = if io::is_hdf5(out) {
         io::to_hdf5(t)?
@@ -54,6 +57,7 @@ fn write_table(t: &JetTable, out: &Path) -> Result<()> {
 pub fn run(a: &Args) -> Result<()> {
     match &a.action {
         Some(Action::Convert { input, output }) => {
+            check_output_file("OUT", output, TABLE_EXTENSIONS, &[input])?;
             let t = io::read(input, Default::default(), Default::default())?;
             write_table(&t, output)?;
             println!(
@@ -71,6 +75,7 @@ pub fn run(a: &Args) -> Result<()> {
             return Ok(());
         }
         Some(Action::Generate { output, common }) => {
+            check_output_file("OUT", output, TABLE_EXTENSIONS, &[])?;
             let p = common.params()?;
             let t = recovery::synthetic_table(&p)?;
             write_table(&t, output)?;

@@ -1,7 +1,7 @@
 //! `phsv merge`: the shard files of a sharded trade-off grid into one file, identical to
 //! a single run's.
 
-use crate::common::print_json;
+use crate::common::{check_output_file, print_json};
 use anyhow::Result;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -22,6 +22,7 @@ pub struct Args {
 /// Run `phsv merge`.
 pub fn run(a: &Args) -> Result<()> {
     let paths: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
+    check_output_file("OUTPUT", &a.output, &["h5", "hdf5"], &paths)?;
     let merged = phsv_sweep::merge(&paths)?;
     merged.write(&a.output)?;
     let rows = merged.stiffness_ratios.len();

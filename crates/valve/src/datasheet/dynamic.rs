@@ -162,7 +162,7 @@ fn frequency_case(
 ) -> Result<FrequencyCase, ValveError> {
     let amplitude = fraction * model.params().second_stage.rated_voltage;
     let cfg = SteppedSine::new(amplitude);
-    let f = log_frequencies(1.0, 1000.0, points.max(8));
+    let f = log_frequencies(1.0, 1000.0, points);
     let pts = stepped_sine(model, &cfg, &f, &|| {})?;
     tick();
     let tau = model.params().drive.delay;

@@ -54,6 +54,40 @@ impl Default for Bench {
     }
 }
 
+impl Bench {
+    /// Check the settings before any work: each out-of-range setting is refused, naming
+    /// it, its value and what is allowed (nothing is silently corrected).
+    pub fn check(&self) -> Result<(), ValveError> {
+        let max = crate::response::bode::MAX_POINTS;
+        let bad = |message: String| Err(ValveError::BadInput { message });
+        if !(8..=max).contains(&self.frequency_points) {
+            return bad(format!(
+                "frequency points (`phsv datasheet --points`) {}: must be 8..={max} per frequency response",
+                self.frequency_points
+            ));
+        }
+        if !(2..=100_000).contains(&self.static_points) {
+            return bad(format!(
+                "static points {}: must be 2..=100000 demand levels",
+                self.static_points
+            ));
+        }
+        if !(self.flow_cycle_s.is_finite() && (1e-3..=1e4).contains(&self.flow_cycle_s)) {
+            return bad(format!(
+                "flow cycle (`phsv datasheet --cycle`) {} s: must be 1e-3..=1e4 s",
+                self.flow_cycle_s
+            ));
+        }
+        if !(self.step_duration_s.is_finite() && (1e-4..=100.0).contains(&self.step_duration_s)) {
+            return bad(format!(
+                "step duration {} s: must be 1e-4..=100 s",
+                self.step_duration_s
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The datasheet of one valve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Datasheet {
@@ -84,6 +118,7 @@ pub fn datasheet(
     bench: &Bench,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Datasheet, ValveError> {
+    bench.check()?;
     let ((flow, static_tests), (steps, frequency)) = rayon::join(
         || {
             let f = flow::flow_test(model, bench);

@@ -1,29 +1,22 @@
 //! Interoperability with the reference HDF5 library through h5py: a table written here
 //! is read by h5py, and a table written by h5py is read here. CI installs h5py; on a
-//! machine without it the test says so and fails only when `CI` is set.
+//! machine without it (see `build.rs`) the test is ignored with its reason shown.
 
 use phsv_jet::io::{parse_hdf5, to_hdf5};
 use phsv_params::{Extrapolation, Interpolation};
 use std::process::Command;
 
-fn python_has_h5py() -> bool {
-    Command::new("python3")
-        .args(["-c", "import h5py"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false)
+/// The interpreter `build.rs` found h5py in.
+fn python() -> &'static str {
+    option_env!("PHSV_PYTHON_FOUND").unwrap_or("python3")
 }
 
 #[test]
+#[cfg_attr(
+    not(phsv_h5py),
+    ignore = "needs python3 with h5py and numpy (pip install h5py numpy; then rebuild)"
+)]
 fn h5py_reads_ours_and_we_read_h5pys() {
-    if !python_has_h5py() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must provide python3 with h5py"
-        );
-        eprintln!("h5py not available: interop test not run (set up with `pip install h5py`)");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let ours = dir.path().join("ours.h5");
     let theirs = dir.path().join("theirs.h5");
@@ -47,7 +40,7 @@ with h5py.File(theirs, "w") as f:
     f["p_s"] = ps; f["p_s"].attrs["units"] = "Pa"
     f["force"] = np.outer(ps, xs) * 1.05e-4; f["force"].attrs["units"] = "N"
 "#;
-    let out = Command::new("python3")
+    let out = Command::new(python())
         .arg("-c")
         .arg(script)
         .arg(&ours)
