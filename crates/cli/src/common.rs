@@ -43,8 +43,23 @@ impl Common {
 
     /// Load and validate the parameters (before anything is computed).
     pub fn params(&self) -> Result<ValveParams> {
+        self.check_out()?;
         let refs: Vec<&str> = self.overrides.iter().map(String::as_str).collect();
         Ok(phsv_params::load(&self.source(), &refs)?)
+    }
+
+    /// Refuse an `--out` that names an existing file (or anything but a folder) before any
+    /// work, rather than after it.
+    pub fn check_out(&self) -> Result<()> {
+        if let Ok(m) = std::fs::metadata(&self.out)
+            && !m.is_dir()
+        {
+            anyhow::bail!(
+                "--out {}: exists and is not a folder; name a folder (created if missing)",
+                self.out.display()
+            );
+        }
+        Ok(())
     }
 
     /// A readable name of the parameter source.

@@ -100,8 +100,8 @@ fn fit_command_and_fragment() {
 }
 
 /// The default model on loops at three drive rates, columns found by name, time column
-/// named: the choice is explained, and beats the thesis form by more than 10 % in
-/// validation.
+/// named: the choice is explained, made on the fit file alone (the same with and without
+/// `--validate`), and beats the thesis form by more than 10 % in validation.
 #[test]
 fn default_model_on_three_rates() {
     let d = tempfile::tempdir().unwrap();
@@ -144,8 +144,14 @@ fn default_model_on_three_rates() {
         v["selection"]["reason"]
             .as_str()
             .unwrap()
-            .contains("lowest mean nrmse")
+            .contains("lowest AICc")
     );
+    let alone = json(
+        &["fit", &files[0], "--time-column", "t", "--json"],
+        d.path(),
+    );
+    assert_eq!(alone["selection"]["chosen"], v["selection"]["chosen"]);
+    assert_eq!(alone["parameters"], v["parameters"]);
     assert_eq!(v["columns"]["input"], "V");
     assert_eq!(v["columns"]["output"], "x_um");
     assert!(v["time_s"].as_f64().unwrap() < 30.0);

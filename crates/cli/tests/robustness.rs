@@ -544,3 +544,27 @@ fn issue30_d1_tables_are_never_rewritten_in_place_nor_written_to_other_kinds() {
     );
     ok_in(d.path(), &["jet", "convert", "mine.csv", "mine.h5"]);
 }
+
+#[test]
+fn issue30_u4_an_out_that_is_a_file_is_refused_before_any_work() {
+    // It was refused only after the whole computation ("File exists").
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("file.txt"), "keep").unwrap();
+    for cmd in ["bode", "datasheet", "tradeoff"] {
+        let t0 = Instant::now();
+        refused_in(
+            d.path(),
+            &[cmd, "--out", "file.txt"],
+            &["--out file.txt", "not a folder"],
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "{cmd}: {:?}",
+            t0.elapsed()
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(d.path().join("file.txt")).unwrap(),
+        "keep"
+    );
+}

@@ -65,19 +65,9 @@ fn full(c: &mut Criterion) {
             b.iter(|| black_box(fit_kind(k, std::slice::from_ref(&long), &s).unwrap()))
         });
     }
-    let val = [synthetic_piezo_loop(11.25, 2)];
-    g.bench_function("auto_40k_with_validation", |b| {
+    g.bench_function("auto_40k", |b| {
         b.iter(|| {
-            black_box(
-                select(
-                    std::slice::from_ref(&long),
-                    &val,
-                    &Kind::CANDIDATES,
-                    &s,
-                    &|_| {},
-                )
-                .unwrap(),
-            )
+            black_box(select(std::slice::from_ref(&long), &Kind::CANDIDATES, &s, &|_| {}).unwrap())
         })
     });
     g.finish();

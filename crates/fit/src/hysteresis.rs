@@ -9,10 +9,14 @@
 //! | `rate-dependent` | Prandtl–Ishlinskii through a fitted first-order lag | variable projection: swarm + Levenberg–Marquardt on the lag, weights linear |
 //! | `creep` | Prandtl–Ishlinskii with creep operators (lagged inputs, log-spaced time constants) in parallel | bounded linear least squares |
 //!
-//! **Automatic choice** ([`select`]): every candidate is fitted and scored by a held-out
-//! criterion — its mean nrmse on the validation loops when there are any, otherwise on
-//! the last part of each fit loop after fitting the first part (then the chosen kind is
-//! refitted on all of it) — and the lowest score wins; the scores are the reason given.
+//! **Automatic choice** ([`select`]): every candidate is fitted to all the fit data and
+//! scored by the corrected Akaike criterion of its fit residual, `n ln(RSS/n) + 2k +
+//! 2k(k+1)/(n − k − 1)` with `k` its fitted parameters and `n` the residual's effective
+//! number of independent samples (the AR(1) equivalent of the strongly correlated
+//! samples of a measured loop); the lowest wins. Validation files never enter the choice
+//! (they are not an argument of [`select`]): they only report how the chosen model does
+//! on unseen data. Holding out a part of the fit file instead (the earlier rule: its last
+//! quarter) scores nested growing loops on amplitudes the fit never saw.
 
 use crate::FitError;
 use crate::covariance::Combination;
@@ -240,8 +244,13 @@ pub fn straight_line(fit: &[Loop], validation: &[Loop]) -> (Vec<LoopFit>, Vec<Lo
 pub struct Score {
     /// Kind.
     pub kind: Kind,
-    /// Mean held-out nrmse (fraction), if the fit succeeded.
+    /// Mean nrmse on the fit loops (fraction), if the fit succeeded.
     pub nrmse: Option<f64>,
+    /// Fitted parameters (the `k` of the criterion).
+    pub parameters: usize,
+    /// Corrected Akaike criterion on the fit residual (lower is better), if the fit
+    /// succeeded.
+    pub aicc: Option<f64>,
     /// Why it failed, if it did.
     pub error: Option<String>,
     /// Wall time, s.
@@ -255,84 +264,144 @@ pub struct Selection {
     pub chosen: Kind,
     /// What the scores are.
     pub criterion: String,
+    /// Effective number of independent samples of the fit residual (the `n` of the
+    /// criterion).
+    pub effective_samples: f64,
     /// Every candidate's score.
     pub scores: Vec<Score>,
     /// The reason, in words.
     pub reason: String,
 }
 
-/// Fraction of each fit loop held out when there are no validation loops.
-pub const HOLDOUT: f64 = 0.25;
+/// Residuals `model − measured` of each fit loop, normalised by the loop's output range.
+fn residuals(o: &Outcome, fit: &[Loop]) -> Vec<Vec<f64>> {
+    fit.iter()
+        .map(|l| {
+            let r = l.output_range().max(f64::MIN_POSITIVE);
+            o.fitted
+                .predict(l)
+                .iter()
+                .zip(&l.output)
+                .map(|(a, b)| (a - b) / r)
+                .collect()
+        })
+        .collect()
+}
 
-/// Fit every candidate and choose by the held-out criterion (module docs). Returns the
-/// chosen kind's fit on all of `fit`, the selection, and the other candidates' fits on
-/// `fit` when those were made (with validation loops).
+/// Effective number of independent samples of residuals `r` (one vector per loop): a
+/// measured loop's residual is strongly correlated from sample to sample, so its `n`
+/// samples carry the information of about `n (1 − ρ) / (1 + ρ)` independent ones, `ρ`
+/// the lag-1 autocorrelation (the AR(1) equivalent sample size).
+pub fn effective_samples(r: &[Vec<f64>]) -> f64 {
+    let (mut c0, mut c1, mut n) = (0.0, 0.0, 0usize);
+    for v in r {
+        n += v.len();
+        c0 += v.iter().map(|x| x * x).sum::<f64>();
+        c1 += v.windows(2).map(|w| w[0] * w[1]).sum::<f64>();
+    }
+    let rho = if c0 > 0.0 {
+        (c1 / c0).clamp(0.0, 1.0 - 1e-9)
+    } else {
+        0.0
+    };
+    (n as f64 * (1.0 - rho) / (1.0 + rho)).max(1.0)
+}
+
+/// The corrected Akaike information criterion of a residual with `k` parameters on
+/// `n_eff` effective samples of `n` (Hurvich & Tsai 1989):
+/// `n_eff ln(RSS / n) + 2k + 2k(k + 1) / (n_eff − k − 1)`; `None` where the sample is
+/// too small for `k` (`n_eff ≤ k + 1`).
+pub fn aicc(r: &[Vec<f64>], k: usize, n_eff: f64) -> Option<f64> {
+    let n: usize = r.iter().map(Vec::len).sum();
+    let rss: f64 = r.iter().flatten().map(|x| x * x).sum();
+    let k = k as f64;
+    (n > 0 && n_eff > k + 1.0 && rss.is_finite()).then(|| {
+        n_eff * (rss / n as f64).max(f64::MIN_POSITIVE).ln()
+            + 2.0 * k
+            + 2.0 * k * (k + 1.0) / (n_eff - k - 1.0)
+    })
+}
+
+/// Fit every candidate to all of `fit` and choose by an information criterion on the
+/// fit residual (module docs). Validation data never enter the choice: they are not an
+/// argument. Returns the chosen kind's fit, the selection, and the other candidates'
+/// fits (for reporting their errors elsewhere).
 pub fn select(
     fit: &[Loop],
-    validation: &[Loop],
     candidates: &[Kind],
     s: &Settings,
     tick: &(dyn Fn(&str) + Sync),
 ) -> Result<(Outcome, Selection, Vec<Outcome>), FitError> {
-    let held_out = validation.is_empty();
-    let (train, test, from): (Vec<Loop>, Vec<Loop>, Vec<usize>) = if held_out {
-        let mut tr = vec![];
-        let mut from = vec![];
-        for l in fit {
-            let cut = ((1.0 - HOLDOUT) * l.input.len() as f64) as usize;
-            if cut < 10 || l.input.len() - cut < 3 {
-                return Err(FitError::Setup {
-                    message: format!(
-                        "{}: {} samples are too few to hold out the last quarter for the model choice; give a validation file or a model",
-                        l.name,
-                        l.input.len()
-                    ),
-                });
-            }
-            tr.push(l.slice(0, cut));
-            from.push(cut);
-        }
-        (tr, fit.to_vec(), from)
-    } else {
-        (fit.to_vec(), validation.to_vec(), vec![0; validation.len()])
-    };
-    let mut scores = vec![];
     let mut fits = vec![];
+    let mut failed = vec![];
     for &k in candidates {
         tick(k.label());
         let t0 = Instant::now();
-        match fit_kind(k, &train, s) {
-            Ok(o) => {
-                let e: Vec<f64> = test
-                    .iter()
-                    .zip(&from)
-                    .map(|(l, &f)| LoopFit::of(l, &o.fitted.predict(l), f).nrmse)
-                    .collect();
-                let mean = e.iter().sum::<f64>() / e.len().max(1) as f64;
-                scores.push(Score {
-                    kind: k,
-                    nrmse: mean.is_finite().then_some(mean),
-                    error: (!mean.is_finite()).then(|| "non-finite prediction".to_string()),
-                    seconds: t0.elapsed().as_secs_f64(),
-                });
-                fits.push(o);
-            }
-            Err(e) => scores.push(Score {
-                kind: k,
-                nrmse: None,
-                error: Some(e.to_string()),
-                seconds: t0.elapsed().as_secs_f64(),
-            }),
+        match fit_kind(k, fit, s) {
+            Ok(o) => fits.push(o),
+            Err(e) => failed.push((k, e.to_string(), t0.elapsed().as_secs_f64())),
         }
     }
+    let residual: Vec<Vec<Vec<f64>>> = fits.iter().map(|o| residuals(o, fit)).collect();
+    // One effective sample size for every candidate, from the residual of the closest
+    // fit (the one nearest to measurement noise: a poorer model's residual is smooth
+    // model error, which would understate it); a model's own residual correlation must
+    // not change the weight of its fit.
+    let rss = |r: &Vec<Vec<f64>>| r.iter().flatten().map(|x| x * x).sum::<f64>();
+    let n_eff = residual
+        .iter()
+        .filter(|r| rss(r).is_finite())
+        .min_by(|a, b| rss(a).total_cmp(&rss(b)))
+        .map(|r| effective_samples(r))
+        .unwrap_or(1.0);
+    let mut scores: Vec<Score> = fits
+        .iter()
+        .zip(&residual)
+        .map(|(o, r)| {
+            let mean = o.loops.iter().map(|l| l.nrmse).sum::<f64>() / o.loops.len().max(1) as f64;
+            let ic = aicc(r, o.values.len(), n_eff);
+            Score {
+                kind: o.kind,
+                nrmse: mean.is_finite().then_some(mean),
+                parameters: o.values.len(),
+                aicc: ic.filter(|_| mean.is_finite()),
+                error: if !mean.is_finite() {
+                    Some("non-finite prediction".to_string())
+                } else if ic.is_none() {
+                    Some(format!(
+                        "{} parameters on {n_eff:.0} effective samples: too many to judge",
+                        o.values.len()
+                    ))
+                } else {
+                    None
+                },
+                seconds: o.seconds,
+            }
+        })
+        .collect();
+    scores.extend(failed.into_iter().map(|(kind, e, seconds)| Score {
+        kind,
+        nrmse: None,
+        parameters: 0,
+        aicc: None,
+        error: Some(e),
+        seconds,
+    }));
+    let order = |k: Kind| {
+        candidates
+            .iter()
+            .position(|&c| c == k)
+            .unwrap_or(usize::MAX)
+    };
+    scores.sort_by_key(|sc| order(sc.kind));
     let best = scores
         .iter()
-        .filter_map(|sc| sc.nrmse.map(|n| (sc.kind, n)))
+        .filter_map(|sc| sc.aicc.map(|a| (sc.kind, a)))
         .min_by(|a, b| a.1.total_cmp(&b.1));
-    let Some((chosen, best_n)) = best else {
+    let Some((chosen, best_ic)) = best else {
         return Err(FitError::Setup {
             message: format!(
-                "no candidate model could be fitted: {}",
+                "no candidate model could be fitted and judged: {}",
                 scores
                     .iter()
                     .map(|s| format!(
@@ -345,48 +414,43 @@ pub fn select(
             ),
         });
     };
-    let criterion = if held_out {
-        format!(
-            "mean nrmse on the last {:.0} % of each fit file, each candidate fitted to the rest",
-            100.0 * HOLDOUT
-        )
-    } else {
-        format!(
-            "mean nrmse on the {} validation file(s), each candidate fitted to the fit file(s)",
-            validation.len()
-        )
-    };
+    let samples: usize = fit.iter().map(|l| l.input.len()).sum();
+    let criterion = format!(
+        "corrected Akaike criterion (AICc) on the fit residual of each candidate fitted to all fit data, with {n_eff:.0} effective samples of {samples} (lag-1 correlation of the closest fit's residual); validation files are not used"
+    );
     let others: Vec<String> = scores
         .iter()
         .filter(|sc| sc.kind != chosen)
-        .map(|sc| match sc.nrmse {
-            Some(n) => format!("{} {:.3} %", sc.kind.label(), 100.0 * n),
-            None => format!("{} failed", sc.kind.label()),
+        .map(|sc| match (sc.aicc, sc.nrmse) {
+            (Some(a), Some(n)) => format!(
+                "{} {a:.1} ({} parameters, fit {:.3} %)",
+                sc.kind.label(),
+                sc.parameters,
+                100.0 * n
+            ),
+            _ => format!("{} not judged", sc.kind.label()),
         })
         .collect();
+    let k = fits.iter().position(|o| o.kind == chosen).unwrap_or(0);
+    let outcome = fits.remove(k);
     let reason = format!(
-        "{} has the lowest {criterion}: {:.3} % (against {})",
+        "{} has the lowest AICc: {best_ic:.1} ({} parameters, fit {:.3} %) against {}",
         chosen.label(),
-        100.0 * best_n,
+        outcome.values.len(),
+        100.0 * outcome.loops.iter().map(|l| l.nrmse).sum::<f64>()
+            / outcome.loops.len().max(1) as f64,
         others.join(", ")
     );
-    let outcome = if held_out {
-        tick(&format!("{} on all samples", chosen.label()));
-        fit_kind(chosen, fit, s)?
-    } else {
-        let k = fits.iter().position(|o| o.kind == chosen).unwrap_or(0);
-        fits.remove(k)
-    };
-    let rest = if held_out { vec![] } else { fits };
     Ok((
         outcome,
         Selection {
             chosen,
             criterion,
+            effective_samples: n_eff,
             scores,
             reason,
         },
-        rest,
+        fits,
     ))
 }
 

@@ -19,8 +19,8 @@
 //!   of the validation data into a prediction.
 //! * [`fitter`]: output-error least squares for the Bouc–Wen forms — particle swarm,
 //!   then Levenberg–Marquardt — with covariance and identifiable combinations
-//!   ([`covariance`]); [`hysteresis`]: every model kind fitted alike and the held-out
-//!   automatic choice between them.
+//!   ([`covariance`]); [`hysteresis`]: every model kind fitted alike and the automatic
+//!   choice between them, on the fit data alone (corrected Akaike criterion).
 //!
 //! ```
 //! use phsv_fit::hysteresis::{Kind, Settings, fit_kind};

@@ -1,6 +1,6 @@
 //! One whole fit, as `phsv fit`, the report and the Python layer run it: read the fit and
 //! validation files with the same columns, pre-process them by the validation rule
-//! ([`crate::preprocess`]), fit the chosen model (or choose one on held-out data),
+//! ([`crate::preprocess`]), fit the chosen model (or choose one on the fit data alone),
 //! validate, and compare with a straight line; plus the thesis-form fit the valve model
 //! reads (Eq 64).
 
@@ -169,13 +169,9 @@ pub fn run(req: &Request, progress: &(dyn Fn(&str) + Sync)) -> Result<Study, Fit
             (hysteresis::fit_kind(k, &fit, &req.settings)?, None, vec![])
         }
         None => {
-            let (o, s, rest) = hysteresis::select(
-                &fit,
-                &validation,
-                &Kind::CANDIDATES,
-                &req.settings,
-                progress,
-            )?;
+            // Chosen on the fit data alone: the validation loops only report.
+            let (o, s, rest) =
+                hysteresis::select(&fit, &Kind::CANDIDATES, &req.settings, progress)?;
             (o, Some(s), rest)
         }
     };

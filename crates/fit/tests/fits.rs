@@ -129,54 +129,95 @@ fn a_shifted_copy_validates_worse() {
 
 /// Loops measured at several drive rates (a synthetic piezo outside every fitted family:
 /// rate-dependent play thresholds, creep, asymmetry, 0.2 % noise; nested rising
-/// triangles ±90 V at 10 kHz), fitted at the lowest rate and validated at the two higher
-/// ones: the automatic choice beats the quasi-static Bouc–Wen by more than 10 % in
-/// validation nrmse, every model beats a straight line, and the thesis form found is at
-/// least as good as a plain least-squares fit of the same model (its fit error is the
-/// global minimum seen from 30 starts). Seen: Bouc–Wen 3.96 %, chosen (creep) 0.78 %.
+/// triangles ±90 V at 10 kHz), the model chosen on the lowest rate alone and then
+/// validated at the two higher ones: the choice beats the quasi-static Bouc–Wen (fitted to
+/// the same data) by more than 10 % in validation nrmse, every model beats a straight
+/// line, and the thesis form found is at least as good as a plain least-squares fit of
+/// the same model.
 #[test]
 fn model_choice_on_loops_at_three_rates() {
     let fitl = vec![synthetic_piezo_loop(1.0, 1)];
     let val = vec![synthetic_piezo_loop(5.0, 2), synthetic_piezo_loop(25.0, 3)];
     let s = Settings::default();
-    let (chosen, selection, others) = select(&fitl, &val, &Kind::CANDIDATES, &s, &|_| {}).unwrap();
-    let score = |k: Kind| {
-        selection
-            .scores
-            .iter()
-            .find(|x| x.kind == k)
-            .and_then(|x| x.nrmse)
-            .unwrap()
+    let (chosen, selection, others) = select(&fitl, &Kind::CANDIDATES, &s, &|_| {}).unwrap();
+    let validated = |o: &phsv_fit::hysteresis::Outcome| {
+        val.iter()
+            .map(|l| LoopFit::of(l, &o.fitted.predict(l), 0).nrmse)
+            .sum::<f64>()
+            / val.len() as f64
     };
-    let bw = score(Kind::Thesis);
-    let best = score(chosen.kind);
-    eprintln!("{}", selection.reason);
+    let thesis = others.iter().find(|o| o.kind == Kind::Thesis).unwrap();
+    let (bw, best) = (validated(thesis), validated(&chosen));
+    eprintln!(
+        "{}; validation: chosen {best}, Bouc-Wen {bw}",
+        selection.reason
+    );
     assert!(best < 0.9 * bw, "chosen {best} vs Bouc-Wen {bw}");
     assert_eq!(others.len(), Kind::CANDIDATES.len() - 1);
     let (_, line) = straight_line(&fitl, &val);
     let line = line.iter().map(|l| l.nrmse).sum::<f64>() / 2.0;
-    for sc in &selection.scores {
-        assert!(sc.nrmse.unwrap() < line, "{:?} vs line {line}", sc.kind);
+    for o in std::iter::once(&chosen).chain(&others) {
+        assert!(validated(o) < line, "{:?} vs line {line}", o.kind);
     }
 }
 
-/// Without validation files the choice holds out the last quarter of the fit file, and
-/// the chosen kind is then fitted to all of it.
+/// The choice is made on the fit data alone, by the information criterion, every
+/// candidate fitted to all of it; the criterion's effective sample count is below the
+/// sample count (a loop's residual is correlated) and above the largest model's size.
 #[test]
-fn held_out_choice_without_validation() {
+fn choice_uses_the_fit_data_alone() {
     let l = synthetic_piezo_loop(2.0, 5);
     let (o, sel, rest) = select(
         std::slice::from_ref(&l),
-        &[],
         &Kind::CANDIDATES,
         &Settings::default(),
         &|_| {},
     )
     .unwrap();
-    assert!(sel.criterion.contains("last 25 %"), "{}", sel.criterion);
-    assert!(rest.is_empty());
+    assert!(sel.criterion.contains("AICc"), "{}", sel.criterion);
+    assert!(sel.criterion.contains("validation files are not used"));
+    assert_eq!(rest.len(), Kind::CANDIDATES.len() - 1);
     assert_eq!(o.loops[0].samples, l.input.len());
+    assert!(sel.effective_samples < l.input.len() as f64);
+    let k_max = sel.scores.iter().map(|s| s.parameters).max().unwrap();
+    assert!(sel.effective_samples > k_max as f64, "{sel:?}");
     assert_ne!(o.kind, Kind::Thesis, "{}", sel.reason);
+    // The winner has the lowest criterion.
+    let best = sel
+        .scores
+        .iter()
+        .filter_map(|s| s.aicc)
+        .fold(f64::INFINITY, f64::min);
+    let own = sel
+        .scores
+        .iter()
+        .find(|s| s.kind == o.kind)
+        .unwrap()
+        .aicc
+        .unwrap();
+    assert_eq!(own.to_bits(), best.to_bits());
+}
+
+/// The effective sample count of white noise is about its length; of a smooth (strongly
+/// correlated) residual, a small fraction of it.
+#[test]
+fn effective_samples_follow_the_residual_correlation() {
+    use phsv_fit::hysteresis::effective_samples;
+    let n = 20_000;
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let white: Vec<f64> = (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+        .collect();
+    let e = effective_samples(&[white]);
+    assert!((e / n as f64 - 1.0).abs() < 0.05, "{e}");
+    let smooth: Vec<f64> = (0..n).map(|k| (k as f64 * 2e-3).sin()).collect();
+    let e = effective_samples(&[smooth]);
+    assert!(e < 0.01 * n as f64, "{e}");
 }
 
 /// A joint fit over loops at two rates: one parameter set, a figure per loop, and a
@@ -259,8 +300,8 @@ fn smarthysteresis() -> Loop {
 }
 
 /// The SmartHysteresis piezo at ±150 V, 1 Hz, from t = 3.2 s (where the drive starts),
-/// split in halves: each model fitted to one half and validated on the other, both ways.
-/// The automatic choice beats the quasi-static Bouc–Wen by more than 10 % both ways.
+/// split in halves: the model chosen on one half alone and validated on the other, both
+/// ways. The choice beats the quasi-static Bouc–Wen by more than 10 % both ways.
 /// Seen (fit / validation): first half → second: thesis 0.96 / 4.33 %, Preisach 0.42 /
 /// 0.27 %; second → first: thesis 1.44 / 1.40 %, Preisach 0.27 / 0.69 %.
 #[test]
@@ -273,17 +314,21 @@ fn smarthysteresis_halves() {
     let n = l.input.len();
     let (a, b) = (l.slice(0, n / 2), l.slice(n / 2, n));
     for (f, v) in [(&a, &b), (&b, &a)] {
-        let (o, sel, _) = select(
+        let (o, sel, others) = select(
             std::slice::from_ref(f),
-            std::slice::from_ref(v),
             &Kind::CANDIDATES,
             &Settings::default(),
             &|_| {},
         )
         .unwrap();
         eprintln!("smarthysteresis: {}", sel.reason);
-        let bw = sel.scores[0].nrmse.unwrap();
+        let thesis = others.iter().find(|o| o.kind == Kind::Thesis).unwrap();
+        let bw = LoopFit::of(v, &thesis.fitted.predict(v), 0).nrmse;
         let best = LoopFit::of(v, &o.fitted.predict(v), 0).nrmse;
+        eprintln!(
+            "validation: chosen {best}, Bouc-Wen {bw}, n_eff {}",
+            sel.effective_samples
+        );
         assert!(best < 0.9 * bw, "{best} vs {bw}");
         assert!(o.loops[0].nrmse < 0.015);
     }

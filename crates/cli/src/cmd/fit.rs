@@ -13,8 +13,9 @@ use std::path::PathBuf;
 /// Model choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Form {
-    /// Fit every candidate below and keep the best on held-out data (the validation
-    /// files, or else the last quarter of each fit file).
+    /// Fit every candidate below to the fit files and keep the one with the lowest
+    /// corrected Akaike criterion of its residual (validation files never enter the
+    /// choice; they only report).
     Auto,
     /// The thesis's actuator form, Eq 64 (quasi-static Bouc–Wen with offset).
     Thesis,
