@@ -396,6 +396,25 @@ pub fn calibrate(
             message: "nothing to fit: name the parameters with --free KEY,KEY (or `free = [...]` in the measurements file), or let --compare-mechanisms choose".into(),
         });
     };
+    // A `[bounds]` entry of the file that bounds nothing fitted is an error, not ignored.
+    for (key, _, _, line) in &m.bounds {
+        if !resolved.free.iter().any(|f| &f.key == key) {
+            return Err(CalibrateError::File {
+                file: m.file.display().to_string(),
+                line: *line,
+                key: format!("bounds.{key}"),
+                message: format!(
+                    "bounds a key that is not fitted (fitted: {}); `[bounds]` applies to the free keys (`free = [...]`, --free), a mechanism has its own",
+                    resolved
+                        .free
+                        .iter()
+                        .map(|f| f.key.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        }
+    }
     let n_res = FitProblem {
         evaluator: &plain,
         points: set.points.clone(),

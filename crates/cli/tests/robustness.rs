@@ -568,3 +568,77 @@ fn issue30_u4_an_out_that_is_a_file_is_refused_before_any_work() {
         "keep"
     );
 }
+
+#[test]
+fn issue30_w4_w5_answers_without_a_response_are_refused() {
+    // A first stage with no flow gave "−3 dB at 1019 Hz" (1e-20) or "DC gain NaN", rc 0.
+    for cd in ["1e-20", "1e-300"] {
+        refused(
+            &[
+                "linear",
+                "--set",
+                &format!("first_stage.discharge_coefficient={cd}"),
+            ],
+            &["first_stage.discharge_coefficient", ">= 0.05"],
+        );
+    }
+    // A loop far below the solver's resolution gave "hysteresis ±25.6 %" on 1e-34 m.
+    refused(
+        &["loop", "--amplitude", "1e-30"],
+        &["1e-30 V", "solver's absolute tolerance"],
+    );
+}
+
+#[test]
+fn issue30_w8_measurement_bounds_of_keys_not_fitted_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let file = d.path().join("bench.toml");
+    std::fs::write(
+        &file,
+        "[[point]]\nid = \"bw-140bar-22.5V\"\nquantity = \"bandwidth_3db_hz\"\nsupply_pressure_pa = 140e5\namplitude_v = 22.5\nvalue = 38.0\nunit = \"Hz\"\n\n[bounds]\n\"spool.nothing\" = [1e-3, 1e-2]\n",
+    )
+    .unwrap();
+    refused_in(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "bench.toml",
+            "--free",
+            "deflector.damping",
+        ],
+        &["bench.toml:10", "bounds.spool.nothing", "not fitted"],
+    );
+}
+
+#[test]
+fn issue30_w9_w10_fits_that_cannot_mean_anything_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let t: Vec<f64> = (0..400).map(|k| k as f64 * 1e-3).collect();
+    let v: Vec<f64> = t.iter().map(|t| 10.0 * (6.0 * t).sin()).collect();
+    let x: Vec<f64> = v.iter().map(|v| 0.1 * v + 0.01 * v * v).collect();
+    std::fs::write(
+        d.path().join("loop.csv"),
+        phsv_io::csv_table::format(&["t", "V", "x"], &[&t, &v, &x]),
+    )
+    .unwrap();
+    // "nrmse 0.000 %" on an output scaled to subnormal numbers.
+    refused_in(
+        d.path(),
+        &["fit", "loop.csv", "--output-scale", "1e-308"],
+        &["--output-scale 1e-308", "1e-12..=1e12"],
+    );
+    // A signal against itself: a perfect fit.
+    refused_in(
+        d.path(),
+        &[
+            "fit",
+            "loop.csv",
+            "--input-column",
+            "V",
+            "--output-column",
+            "V",
+        ],
+        &["same column `V`"],
+    );
+}

@@ -10,6 +10,7 @@ use crate::fitter::LoopFit;
 use crate::hysteresis::{self, Kind, Outcome, Selection, Settings};
 use crate::preprocess::Applied;
 use crate::thesis::Thesis;
+use phsv_params::display::Num;
 use std::path::PathBuf;
 
 /// What to fit, and how.
@@ -53,10 +54,11 @@ impl Request {
             ),
         ] {
             if let Some(s) = v
-                && !(s.is_finite() && s != 0.0)
+                && !(s.is_finite() && (1e-12..=1e12).contains(&s.abs()))
             {
                 return bad(format!(
-                    "{flag} {s}: must be a finite, non-zero factor ({why})"
+                    "{flag} {}: must be a finite factor of magnitude 1e-12..=1e12, a unit conversion ({why})",
+                    Num(s)
                 ));
             }
         }
@@ -138,6 +140,15 @@ pub fn run(req: &Request, progress: &(dyn Fn(&str) + Sync)) -> Result<Study, Fit
     req.check()?;
     let (first, columns, mut column_notes) =
         data::read_detected(&req.data[0], &req.columns, req.sample_rate)?;
+    if columns.input == columns.output {
+        return Err(FitError::Setup {
+            message: format!(
+                "input and output are the same column `{}` of {}: a model of a signal against itself is a perfect fit that says nothing; name two columns (--input-column, --output-column)",
+                columns.input,
+                req.data[0].display()
+            ),
+        });
+    }
     let fixed = ColumnRequest {
         input: Some(columns.input.clone()),
         output: Some(columns.output.clone()),

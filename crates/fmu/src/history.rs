@@ -15,7 +15,13 @@
 pub struct History {
     t: Vec<f64>,
     v: Vec<f64>,
+    /// Whether leading knots the integrator can no longer reach were forgotten (then the
+    /// first knot is no jump and before it the first value holds).
+    forgot: bool,
 }
+
+/// Knots forgotten at once (amortises the shift of the remaining ones).
+const FORGET_BATCH: usize = 2048;
 
 impl History {
     /// No knots yet (demand 0 V).
@@ -41,18 +47,34 @@ impl History {
         }
         self.t.push(t);
         self.v.push(value);
-        // Knots the delay has long passed are not needed any more.
-        if self.t.len() > 4096 {
-            self.t.drain(..2048);
-            self.v.drain(..2048);
+        // Knots the integrator can no longer reach are not needed: every later evaluation
+        // is at or after `used_until` (the integrator's time minus the delay), so the knots
+        // before the last one at or below it go. Only those: a communication step far
+        // below the delay keeps the whole delay's worth of knots (dropping a fixed count
+        // lost the demand of a 50 ms delay at 10 µs steps).
+        let reachable = self
+            .t
+            .partition_point(|&a| a <= used_until)
+            .saturating_sub(1);
+        if reachable >= FORGET_BATCH {
+            self.t.drain(..reachable);
+            self.v.drain(..reachable);
+            self.forgot = true;
         }
     }
 
     /// `(V, dV/dt)` at `s` (already shifted by the delay).
     pub fn eval(&self, s: f64) -> (f64, f64) {
         let n = self.t.len();
-        if n == 0 || s < self.t[0] {
+        if n == 0 {
             return (0.0, 0.0);
+        }
+        if s < self.t[0] {
+            return if self.forgot {
+                (self.v[0], 0.0)
+            } else {
+                (0.0, 0.0)
+            };
         }
         if s >= self.t[n - 1] {
             return (self.v[n - 1], 0.0);
@@ -64,6 +86,9 @@ impl History {
 
     /// The one jump of the demand: at the first knot, if its value is not 0 V.
     pub fn jump(&self) -> Option<f64> {
+        if self.forgot {
+            return None;
+        }
         match (self.t.first(), self.v.first()) {
             (Some(&t), Some(&v)) if v != 0.0 => Some(t),
             _ => None,
@@ -108,6 +133,31 @@ mod tests {
         assert_eq!(h.eval(0.5), (2.0, 2.0));
         assert_eq!(h.eval(2.0), (3.0, 0.0));
         assert_eq!(h.jump(), Some(0.0));
+    }
+
+    /// Communication steps far below the delay: every knot the delay still reaches is
+    /// kept, whatever their number (a fixed cap of 4096 knots lost a 50 ms delay at
+    /// 10 µs steps and gave 0 V).
+    #[test]
+    fn knots_within_the_delay_are_kept_however_many() {
+        let (h_step, delay) = (1e-5, 0.05);
+        let mut h = History::new();
+        let mut k = 0u32;
+        loop {
+            let t = f64::from(k) * h_step;
+            // A ramp of 1 V/ms that starts at 0.
+            h.set(t, 1e3 * t, t - h_step - delay);
+            if t > 0.2 {
+                break;
+            }
+            k += 1;
+        }
+        let now = f64::from(k) * h_step;
+        let (v, dv) = h.eval(now - delay);
+        assert!((v - 1e3 * (now - delay)).abs() < 1e-9, "{v}");
+        assert!((dv - 1e3).abs() < 1e-6, "{dv}");
+        assert!(h.t.len() < 2 * FORGET_BATCH + (delay / h_step) as usize + 4);
+        assert_eq!(h.jump(), None);
     }
 
     #[test]

@@ -209,3 +209,21 @@ fn load_pressures_change_the_flows_and_the_integrator_returns_to_the_communicati
     let (_, restarts) = i.solver_statistics().unwrap();
     assert_eq!(restarts, 1);
 }
+
+/// Issue 30 W1: communication steps far below the drive delay (10 µs steps, 50 ms delay:
+/// 5000 demand values inside the delay). A 30 V step must reach the spool as with long
+/// steps; a history that kept only its newest 4096 values left the spool at 0 m.
+#[test]
+fn communication_steps_far_below_the_delay_keep_the_delayed_demand() {
+    let (mut fine, _) = instance(&["drive.delay=0.05"]);
+    let (ts, xs) = run(&mut fine, 1e-5, 8000, &|_| 30.0);
+    let (mut coarse, _) = instance(&["drive.delay=0.05"]);
+    let (tc, xc) = run(&mut coarse, 1e-3, 80, &|_| 30.0);
+    assert!((ts[8000] - tc[80]).abs() < 1e-12);
+    let (a, b) = (xs[8000], xc[80]);
+    assert!(b > 1e-4, "coarse steps: spool {b} m after 80 ms");
+    assert!(
+        (a - b).abs() < 1e-3 * b,
+        "10 µs steps {a} m, 1 ms steps {b} m"
+    );
+}

@@ -126,7 +126,7 @@ impl ValveParams {
         check(
             "first_stage.discharge_coefficient",
             f.discharge_coefficient,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_DISCHARGE_COEFFICIENT, 1.0),
             "-",
         )?;
         check(
@@ -353,7 +353,7 @@ impl ValveParams {
                 v.control_discharge_coefficient,
             ),
         ] {
-            check(k, c, OpenClosed(0.0, 1.0), "-")?;
+            check(k, c, Closed(MIN_DISCHARGE_COEFFICIENT, 1.0), "-")?;
         }
         check(
             "vortex.pickoff_radius_ratio",
@@ -514,6 +514,12 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
     })
 }
 
+/// Smallest discharge coefficient of an orifice: below about 0.05 even a laminar,
+/// low-Reynolds-number orifice is no orifice (sharp-edged ones sit at 0.6–0.8), and the
+/// model's flows and gains vanish (1e-20 gave a −3 dB at 1 kHz from a valve that does not
+/// move).
+const MIN_DISCHARGE_COEFFICIENT: f64 = 0.05;
+
 /// Smallest effective area of a series restriction, m^2 (a 1 µm square, far below the
 /// 0.2 mm nozzle's 3e-8 m^2): below it `K = rho / (2 A^2)` overflows.
 const MIN_RESTRICTION_AREA: f64 = 1e-12;
@@ -611,7 +617,7 @@ impl ValveParams {
             check(
                 "second_stage.discharge_coefficient",
                 c,
-                OpenClosed(0.0, 1.0),
+                Closed(MIN_DISCHARGE_COEFFICIENT, 1.0),
                 "-",
             )?;
         }

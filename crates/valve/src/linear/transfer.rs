@@ -138,9 +138,18 @@ impl StateSpace {
         Ok((h.norm(), h.arg().to_degrees()))
     }
 
-    /// DC gain `-C A^{-1} B`, m/V.
+    /// DC gain `-C A^{-1} B`, m/V; refused when it is not a finite, non-zero number (a
+    /// model without a static response has no bandwidth to report).
     pub fn dc_gain(&self) -> Result<f64, ValveError> {
-        Ok(self.transfer(Complex::new(0.0, 0.0))?.re)
+        let g = self.transfer(Complex::new(0.0, 0.0))?.re;
+        if !(g.is_finite() && g != 0.0) {
+            return Err(ValveError::Response {
+                message: format!(
+                    "the linear model's DC gain is {g:e} m/V: it has no static response from demand to spool, so no gain or bandwidth can be given (check the parameters that scale the first stage's flows and stiffness)"
+                ),
+            });
+        }
+        Ok(g)
     }
 
     /// The transfer function as `K N(s)/D(s)` with monic `N` and `D` (Eq 131's form):

@@ -6,6 +6,7 @@ use super::sine::{SteppedSine, stepped_sine};
 use super::{Bandwidth, BodePoint, log_frequencies};
 use crate::ValveError;
 use crate::model::ValveModel;
+use phsv_params::display::Num;
 use serde::Serialize;
 
 /// Frequency-response method.
@@ -49,7 +50,10 @@ pub const MAX_POINTS: usize = 1000;
 pub fn check_amplitude(model: &ValveModel, amplitude: f64) -> Result<(), ValveError> {
     if !(amplitude.is_finite() && amplitude != 0.0) {
         return Err(ValveError::BadInput {
-            message: format!("demand amplitude {amplitude} V: must be finite and non-zero"),
+            message: format!(
+                "demand amplitude {} V: must be finite and non-zero",
+                Num(amplitude)
+            ),
         });
     }
     let st = model.stiffness();
@@ -58,7 +62,9 @@ pub fn check_amplitude(model: &ValveModel, amplitude: f64) -> Result<(), ValveEr
     if motion < floor {
         return Err(ValveError::BadInput {
             message: format!(
-                "demand amplitude {amplitude} V moves the spool by about {motion:.3e} m, below 1000 times the solver's absolute tolerance ({floor:e} m, solver.atol_displacement): use at least {:.3e} V",
+                "demand amplitude {} V moves the spool by about {motion:.3e} m, below 1000 times the solver's absolute tolerance ({} m, solver.atol_displacement): use at least {:.3e} V",
+                Num(amplitude),
+                Num(floor),
                 amplitude.abs() * floor / motion
             ),
         });

@@ -36,11 +36,9 @@ pub fn hysteresis_loop(
     amplitude: f64,
     frequency_hz: f64,
 ) -> Result<HysteresisLoop, ValveError> {
-    if !(amplitude.is_finite() && amplitude != 0.0) {
-        return Err(ValveError::BadInput {
-            message: format!("loop amplitude {amplitude} V: must be finite and non-zero"),
-        });
-    }
+    // The same floor as a frequency response: below it the loop's width is solver noise
+    // (a "±25 %" hysteresis on a 1e-34 m stroke).
+    crate::response::bode::check_amplitude(model, amplitude)?;
     if !(frequency_hz.is_finite()
         && (MIN_LOOP_FREQUENCY..=MAX_LOOP_FREQUENCY).contains(&frequency_hz))
     {
