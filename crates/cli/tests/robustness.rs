@@ -642,3 +642,47 @@ fn issue30_w9_w10_fits_that_cannot_mean_anything_are_refused() {
         &["same column `V`"],
     );
 }
+
+#[test]
+fn issue30_w2_demands_far_beyond_the_rated_signal_are_refused() {
+    // `step --amplitude 1e6` gave a spool position with its sign flipped.
+    for cmd in ["step", "bode", "loop"] {
+        refused(
+            &[cmd, "--amplitude", "1e6"],
+            &["1e6 V", "ten times the rated signal"],
+        );
+    }
+}
+
+#[test]
+fn issue30_h2_long_simulations_draw_in_linear_time() {
+    // 2e6 samples (the documented limit) took 419 s and 744 MB, quadratic in duration:
+    // the figure. A million samples now take a few seconds and draw a bounded figure.
+    let d = tempfile::tempdir().unwrap();
+    let (rc, out, err) = run(
+        &[
+            "simulate",
+            "--input",
+            "sine",
+            "--amplitude",
+            "30",
+            "--frequency",
+            "50",
+            "--duration",
+            "50",
+            "--rate",
+            "20000",
+            "--quiet",
+        ],
+        d.path(),
+        Duration::from_secs(40),
+    );
+    assert_eq!(rc, 0, "{err}");
+    assert!(out.contains("1000001 samples"), "{out}");
+    assert!(
+        out.contains("steps (") && !out.contains("SolverStats"),
+        "{out}"
+    );
+    let svg = std::fs::metadata(d.path().join("phsv-out/simulate.svg")).unwrap();
+    assert!(svg.len() < 2_000_000, "{} bytes", svg.len());
+}

@@ -177,6 +177,29 @@ impl Instance {
         Ok(())
     }
 
+    /// The physical range of input `vr`: `(lower, upper, description)`. Pressures as the
+    /// parameter layer allows them (0 to 1e9 Pa); the demand as every command allows it
+    /// (`phsv_valve::response::bode::check_demand`).
+    fn input_range(&self, vr: u32) -> Option<(f64, f64, String)> {
+        match vr {
+            0 => {
+                let rated = self.model.as_ref()?.params().second_stage.rated_voltage;
+                let max = phsv_valve::response::bode::MAX_DEMAND_OVER_RATED * rated;
+                Some((
+                    -max,
+                    max,
+                    format!("±{max} V (ten times second_stage.rated_voltage = {rated} V)"),
+                ))
+            }
+            1..=4 => Some((
+                0.0,
+                1e9,
+                "0..=1e9 Pa (the parameters' pressure range)".into(),
+            )),
+            _ => None,
+        }
+    }
+
     fn check_ports(&self) -> Result<Ports, FmuError> {
         let ports = self.ports();
         if !(ports.supply > ports.ret && ports.ret >= 0.0) {
@@ -217,6 +240,15 @@ impl Instance {
             }
             if (10..16).contains(&r) {
                 return Err(FmuError::NotSettable { name });
+            }
+            if let Some(allowed) = self.input_range(r)
+                && !(allowed.0..=allowed.1).contains(&v)
+            {
+                return Err(FmuError::OutOfRange {
+                    name,
+                    value: v,
+                    allowed: allowed.2,
+                });
             }
         }
         let mut inputs = self.inputs;
@@ -307,6 +339,12 @@ impl Instance {
             return Err(FmuError::Time {
                 given: t,
                 expected: self.time,
+            });
+        }
+        if self.time + h <= self.time {
+            return Err(FmuError::NoAdvance {
+                time: self.time,
+                step: h,
             });
         }
         let ports = self.check_ports()?;

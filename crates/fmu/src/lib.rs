@@ -101,6 +101,26 @@ pub enum FmuError {
         /// The phase.
         phase: String,
     },
+    /// An input outside its physical range.
+    #[error("`{name}` = {value}: must be within {allowed}; nothing was changed")]
+    OutOfRange {
+        /// Variable.
+        name: String,
+        /// Value.
+        value: f64,
+        /// The allowed range, with its unit and reason.
+        allowed: String,
+    },
+    /// A communication step too short to advance the time at the FMU's time.
+    #[error(
+        "fmi2DoStep of {step} s at t = {time} s cannot advance the time (t + h rounds to t in double precision); use a longer step or an earlier start time"
+    )]
+    NoAdvance {
+        /// The FMU's time, s.
+        time: f64,
+        /// The communication step, s.
+        step: f64,
+    },
     /// `fmi2DoStep` at a time other than the FMU's.
     #[error("fmi2DoStep at t = {given} s, but the FMU is at t = {expected} s")]
     Time {

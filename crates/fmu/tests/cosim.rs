@@ -227,3 +227,31 @@ fn communication_steps_far_below_the_delay_keep_the_delayed_demand() {
         "10 µs steps {a} m, 1 ms steps {b} m"
     );
 }
+
+/// Issue 30 W2, W3: inputs outside their physical range are refused by name with the
+/// range (a 1e12 Pa load pressure and a 1e6 V demand gave a spool at −1.5e288 m with
+/// fmi2OK; 1e10 Pa supply was taken although the parameters cap pressures at 1e9 Pa), and
+/// a step that cannot advance the time is refused (from t = 1e20 s, 200 "OK" steps of
+/// 1 ms left the time where it was).
+#[test]
+fn inputs_are_range_checked_and_every_step_advances_the_time() {
+    let (mut i, _) = instance(&[]);
+    for (vr, v, name) in [
+        (0, 1e6, "demand_voltage"),
+        (1, 1e10, "supply_pressure"),
+        (4, 1e12, "load_pressure_b"),
+        (3, -1.0, "load_pressure_a"),
+    ] {
+        let e = i.set_real(&[vr], &[v]).unwrap_err().to_string();
+        assert!(e.contains(name) && e.contains("must be within"), "{e}");
+    }
+    i.set_real(&[0], &[300.0]).unwrap();
+    let p = phsv_params::ValveParams::default();
+    let mut late =
+        Instance::from_text(toml::to_string(&p).unwrap(), std::path::Path::new(".")).unwrap();
+    late.setup(1e20).unwrap();
+    late.enter_initialization().unwrap();
+    late.exit_initialization().unwrap();
+    let e = late.do_step(1e20, 1e-3).unwrap_err().to_string();
+    assert!(e.contains("cannot advance the time"), "{e}");
+}

@@ -24,6 +24,49 @@ fn scaled(x: &[f64], y: &[f64], sx: f64, sy: f64) -> Vec<(f64, f64)> {
     x.iter().zip(y).map(|(a, b)| (a * sx, b * sy)).collect()
 }
 
+/// Most points a time series is drawn with: past it, [`envelope`] keeps each bucket's
+/// first, lowest, highest and last sample.
+const DRAWN_POINTS: usize = 4000;
+
+/// A long time series (`x` increasing) for drawing: unchanged up to [`DRAWN_POINTS`],
+/// else the first, lowest, highest and last point of each of `DRAWN_POINTS / 4`
+/// consecutive buckets, in time order — every peak and the envelope are kept, and the
+/// figure's size and drawing time stay bounded (2e6 samples drew for 419 s into a 744 MB
+/// figure). The data files keep every sample.
+fn envelope(x: &[f64], y: &[f64], sx: f64, sy: f64) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    if n <= DRAWN_POINTS {
+        return scaled(x, y, sx, sy);
+    }
+    let buckets = DRAWN_POINTS / 4;
+    let mut out = Vec::with_capacity(DRAWN_POINTS);
+    for b in 0..buckets {
+        let (lo, hi) = (
+            b * n / buckets,
+            ((b + 1) * n / buckets).max(b * n / buckets + 1),
+        );
+        let (mut kmin, mut kmax) = (lo, lo);
+        for k in lo..hi {
+            if y[k] < y[kmin] {
+                kmin = k;
+            }
+            if y[k] > y[kmax] {
+                kmax = k;
+            }
+        }
+        let mut keep = [lo, kmin, kmax, hi - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                out.push((x[k] * sx, y[k] * sy));
+                last = k;
+            }
+        }
+    }
+    out
+}
+
 /// Step response: spool and deflector displacement over time (Fig 3.20).
 pub fn step(s: &StepResponse) -> Result<String> {
     plot::line_chart(
@@ -237,21 +280,22 @@ pub fn fitted_loop(
     )
 }
 
-/// `phsv simulate`: displacements and control-port pressures over time.
+/// `phsv simulate`: displacements and control-port pressures over time (long records
+/// drawn by their [`envelope`]).
 pub fn simulation(t: &[f64], x_s: &[f64], x_d: &[f64], p_a: &[f64], p_b: &[f64]) -> Result<String> {
     plot::stacked(&[
         (
             axes("Spool and deflector displacement", "t (s)", "mm", false),
             vec![
-                Series::line("x_s", scaled(t, x_s, 1.0, 1e3)),
-                Series::line("x_d", scaled(t, x_d, 1.0, 1e3)),
+                Series::line("x_s", envelope(t, x_s, 1.0, 1e3)),
+                Series::line("x_d", envelope(t, x_d, 1.0, 1e3)),
             ],
         ),
         (
             axes("Control-port pressures", "t (s)", "bar", false),
             vec![
-                Series::line("P_pa", scaled(t, p_a, 1.0, 1.0 / BAR)),
-                Series::line("P_pb", scaled(t, p_b, 1.0, 1.0 / BAR)),
+                Series::line("P_pa", envelope(t, p_a, 1.0, 1.0 / BAR)),
+                Series::line("P_pb", envelope(t, p_b, 1.0, 1.0 / BAR)),
             ],
         ),
     ])
@@ -328,4 +372,29 @@ pub fn vortex_characteristic(name: &str, x_label: &str, c: &[(f64, f64)]) -> Res
         ),
         &[Series::line(name, c.to_vec())],
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::envelope;
+
+    /// A long record is drawn with at most 4000 points, in time order, with its extremes.
+    #[test]
+    fn envelope_bounds_the_points_and_keeps_the_peaks() {
+        let n = 2_000_000;
+        let t: Vec<f64> = (0..n).map(|k| k as f64 * 1e-5).collect();
+        let mut y: Vec<f64> = t
+            .iter()
+            .map(|t| (2.0 * std::f64::consts::PI * 50.0 * t).sin())
+            .collect();
+        y[1_234_567] = 7.0;
+        let e = envelope(&t, &y, 1.0, 1.0);
+        assert!(e.len() <= 4000, "{}", e.len());
+        assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
+        let top = e.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        assert_eq!(top, 7.0);
+        let short = envelope(&t[..100], &y[..100], 2.0, 3.0);
+        assert_eq!(short.len(), 100);
+        assert_eq!(short[10], (2.0 * t[10], 3.0 * y[10]));
+    }
 }

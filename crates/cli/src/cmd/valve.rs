@@ -122,7 +122,7 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
         tr.t.len(),
         peak * 1e3
     );
-    println!("solver: {:?}", tr.stats);
+    println!("solver: {}", tr.stats);
     println!(
         "wrote {}, {}, {}",
         csv_path.display(),

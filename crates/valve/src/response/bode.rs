@@ -44,10 +44,36 @@ pub const MIN_POINTS: usize = 8;
 /// Most frequencies of a stepped sweep (each is a simulation of at least 40 ms).
 pub const MAX_POINTS: usize = 1000;
 
-/// A demand amplitude the solver can resolve: finite, non-zero, and moving the spool
-/// (by the steady-state gain `k4/k6`, Eq 138) by at least 1000 times the solver's absolute
-/// tolerance, below which a frequency response is solver noise.
+/// Largest demand magnitude, in multiples of the rated signal
+/// (`second_stage.rated_voltage`): far beyond it a piezo bimorph depolarises and the
+/// model's linear piezo law (Eq 1) and orifice laws mean nothing (1e6 V gave a spool
+/// travel of 1e288 m). The FMU's demand input has the same range.
+pub const MAX_DEMAND_OVER_RATED: f64 = 10.0;
+
+/// A demand magnitude the model can stand behind: finite and at most
+/// [`MAX_DEMAND_OVER_RATED`] times the rated signal.
+pub fn check_demand(model: &ValveModel, amplitude: f64) -> Result<(), ValveError> {
+    let rated = model.params().second_stage.rated_voltage;
+    let max = MAX_DEMAND_OVER_RATED * rated;
+    if !(amplitude.is_finite() && amplitude.abs() <= max) {
+        return Err(ValveError::BadInput {
+            message: format!(
+                "demand amplitude {} V: must be within ±{} V, ten times the rated signal (second_stage.rated_voltage = {} V)",
+                Num(amplitude),
+                Num(max),
+                Num(rated)
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// A demand amplitude the solver can resolve: finite, non-zero, within
+/// [`check_demand`]'s range, and moving the spool (by the steady-state gain `k4/k6`,
+/// Eq 138) by at least 1000 times the solver's absolute tolerance, below which a
+/// frequency response is solver noise.
 pub fn check_amplitude(model: &ValveModel, amplitude: f64) -> Result<(), ValveError> {
+    check_demand(model, amplitude)?;
     if !(amplitude.is_finite() && amplitude != 0.0) {
         return Err(ValveError::BadInput {
             message: format!(

@@ -50,6 +50,7 @@ pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepRes
             "step amplitude {amplitude} V: must be finite and non-zero (nothing moves at 0 V)"
         ));
     }
+    crate::response::bode::check_demand(model, amplitude)?;
     let delay = model.params().drive.delay;
     if !(duration.is_finite() && duration > 0.0 && duration <= MAX_STEP_DURATION) {
         return bad(format!(

@@ -63,6 +63,23 @@ pub struct SolverStats {
     pub jacobian_evaluations: usize,
 }
 
+impl std::fmt::Display for SolverStats {
+    /// `8496 steps (1094 rejected), 39884 Newton iterations, 39886 right-hand sides,
+    /// 171 Jacobians, 1827 LU factorisations`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} steps ({} rejected), {} Newton iterations, {} right-hand sides, {} Jacobians, {} LU factorisations",
+            self.steps,
+            self.error_test_failures,
+            self.newton_iterations,
+            self.rhs_evaluations,
+            self.jacobian_evaluations,
+            self.jacobian_setups
+        )
+    }
+}
+
 impl std::ops::AddAssign for SolverStats {
     fn add_assign(&mut self, o: Self) {
         self.steps += o.steps;
