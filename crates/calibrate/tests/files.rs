@@ -243,3 +243,80 @@ fn curves_are_read_and_checked() {
         "{e}"
     );
 }
+
+/// Issue 30 W6, W7 (and issue 32's kHz bandwidths): values that are no measurement of a
+/// servovalve are refused with the line and key, before any calibration runs.
+#[test]
+fn implausible_points_are_refused_before_any_work() {
+    for (from, to, fragments) in [
+        // A 1e-12 V demand gave a "181 Hz" bandwidth.
+        (
+            "amplitude_v = 22.5",
+            "amplitude_v = 1e-12",
+            &["amplitude_v", "0.001"][..],
+        ),
+        // 36 kHz: servovalve bandwidths given in kHz by mistake.
+        (
+            "value = 38.0\nunit = \"Hz\"",
+            "value = 36.0\nunit = \"kHz\"",
+            &["bench.toml:7", "36000 Hz", "kHz meant as Hz"][..],
+        ),
+        // Non-finite after the unit conversion.
+        (
+            "value = 38.0\nunit = \"Hz\"",
+            "value = 1e306\nunit = \"kHz\"",
+            &["value", "must be within"][..],
+        ),
+        // An uncertainty that weighs the point by 1e300.
+        (
+            "unit = \"Hz\"",
+            "unit = \"Hz\"\nuncertainty = 1e-300",
+            &["uncertainty", "at least 1e-6 of the value"][..],
+        ),
+    ] {
+        let e = refused(&GOOD.replace(from, to));
+        for f in fragments {
+            assert!(e.contains(f), "`{f}` not in: {e}");
+        }
+    }
+}
+
+/// Issue 30 H3, H4, W7: curves that would hang or mean nothing are refused by row.
+#[test]
+fn implausible_curves_are_refused_by_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.toml");
+    let toml = |kind: &str| {
+        format!(
+            "[[curve]]\nid = \"c\"\nkind = \"{kind}\"\nfile = \"c.csv\"\nsupply_pressure_pa = 140e5\namplitude_v = 22.5\n"
+        )
+    };
+    for (kind, csv, fragments) in [
+        // 1e-6 Hz ran for 140 s and then exited 0.
+        (
+            "frequency-response",
+            "frequency_hz,magnitude\n1e-6,1\n10,0.98\n",
+            &["line 2", "frequency_hz", "0.01 Hz"][..],
+        ),
+        // 1e308 m ran for more than 90 s.
+        (
+            "step",
+            "time_s,displacement_m\n0,0\n0.01,1e308\n",
+            &["line 3", "displacement_m", "0.1 m"][..],
+        ),
+        // An all-zero step: statistics null and a calibrated file written.
+        (
+            "step",
+            "time_s,displacement_m\n0,0\n0.01,0\n0.02,0\n",
+            &["does not move"][..],
+        ),
+    ] {
+        std::fs::write(dir.path().join("c.csv"), csv).unwrap();
+        let e = Measurements::parse(&toml(kind), &path)
+            .unwrap_err()
+            .to_string();
+        for f in fragments {
+            assert!(e.contains(f), "`{f}` not in: {e}");
+        }
+    }
+}

@@ -3,6 +3,9 @@
 
 use super::*;
 
+/// Lowest frequency of a measured frequency response, Hz (as a hysteresis loop's lowest).
+const MIN_CURVE_FREQUENCY: f64 = 0.01;
+
 pub(super) fn curve(r: &TableReader<'_>, dir: &Path) -> Result<Curve, CalibrateError> {
     r.check_keys(CURVE_KEYS)?;
     let id = r.required_string("id", "a unique name")?;
@@ -23,6 +26,14 @@ pub(super) fn curve(r: &TableReader<'_>, dir: &Path) -> Result<Curve, CalibrateE
     let path = dir.join(&file);
     let p = r.required_positive("supply_pressure_pa", "supply pressure, Pa")?;
     let v = r.required_positive("amplitude_v", "demand amplitude, V")?;
+    if v < super::MIN_AMPLITUDE {
+        let line = r.get("amplitude_v").map_or(r.line, |(_, l)| l);
+        return Err(r.err(
+            line,
+            "amplitude_v",
+            format!("is {v:e} V; must be at least {} V", super::MIN_AMPLITUDE),
+        ));
+    }
     let normalised = match r.get("normalised") {
         None => false,
         Some((Value::Boolean(b), _)) => *b,
@@ -116,6 +127,21 @@ pub(super) fn curve(r: &TableReader<'_>, dir: &Path) -> Result<Curve, CalibrateE
                 x[k - 1]
             )));
         }
+        if kind == CurveKind::FrequencyResponse && x[k] < MIN_CURVE_FREQUENCY {
+            return Err(curve_err(format!(
+                "line {}: `frequency_hz` = {:e}; must be at least {MIN_CURVE_FREQUENCY} Hz (each point is a simulation of several periods: 1e-6 Hz would be days of simulated time)",
+                k + 2,
+                x[k]
+            )));
+        }
+        if kind == CurveKind::Step && !(y[k].is_finite() && y[k].abs() <= super::MAX_DISPLACEMENT) {
+            return Err(curve_err(format!(
+                "line {}: `displacement_m` = {:e}; must be within ±{} m (a spool displacement)",
+                k + 2,
+                y[k],
+                super::MAX_DISPLACEMENT
+            )));
+        }
         if kind == CurveKind::FrequencyResponse && y[k] <= 0.0 {
             return Err(curve_err(format!(
                 "line {}: `magnitude` = {}; must be > 0",
@@ -128,6 +154,12 @@ pub(super) fn curve(r: &TableReader<'_>, dir: &Path) -> Result<Curve, CalibrateE
         return Err(curve_err(format!(
             "`frequency_hz` reaches {} Hz; at most 10 kHz",
             x[x.len() - 1]
+        )));
+    }
+    if kind == CurveKind::Step && y.iter().all(|&d| d == y[0]) {
+        return Err(curve_err(format!(
+            "`displacement_m` is {:e} m on every row: a step that does not move has no response to fit",
+            y[0]
         )));
     }
     if kind == CurveKind::Step && x[x.len() - 1] > 10.0 {

@@ -32,6 +32,7 @@
 //! Every error names the file, the line and the key.
 
 use crate::CalibrateError;
+use phsv_params::display::Num;
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -247,6 +248,43 @@ const CURVE_KEYS: &[&str] = &[
 const MAX_PRESSURE: f64 = 1e9;
 /// Largest demand amplitude, V.
 const MAX_AMPLITUDE: f64 = 1e4;
+/// Smallest demand amplitude, V: below a millivolt no servo-amplifier resolves a demand,
+/// and the model's response is solver noise (1e-12 V gave a "181 Hz" bandwidth).
+pub(super) const MIN_AMPLITUDE: f64 = 1e-3;
+/// Largest spool or step displacement a measurement may name, m (a servovalve spool
+/// travels millimetres; 0.1 m is no spool).
+pub(super) const MAX_DISPLACEMENT: f64 = 0.1;
+/// Smallest uncertainty relative to the value: a standard deviation below 1e-6 of the
+/// value weighs the point by 1e12 over the others, and 0 or 1e-300 by infinity.
+const MIN_RELATIVE_UNCERTAINTY: f64 = 1e-6;
+
+/// The physical range of a measured quantity in SI (after the unit conversion), with the
+/// likely mistake a value outside it points to.
+fn plausible(q: Quantity) -> (f64, f64, &'static str) {
+    match q {
+        Quantity::Bandwidth3Db | Quantity::Phase90 => (
+            0.1,
+            1e4,
+            "Hz: a servovalve's -3 dB and -90 degree frequencies lie between 0.1 Hz and 10 kHz (was the unit kHz meant as Hz?)",
+        ),
+        Quantity::TimeConstant => (
+            1e-6,
+            10.0,
+            "s: between 1 µs and 10 s (was the unit ms meant as s?)",
+        ),
+        Quantity::StepSteadyState => (
+            -MAX_DISPLACEMENT,
+            MAX_DISPLACEMENT,
+            "m: a spool displacement within ±0.1 m (was the unit mm or um meant as m?)",
+        ),
+        Quantity::Stroke => (0.0, 2.0 * MAX_DISPLACEMENT, "m: a spool stroke below 0.2 m"),
+        Quantity::Hysteresis => (
+            0.0,
+            100.0,
+            "%: a loop width between 0 and 100 % of the stroke",
+        ),
+    }
+}
 /// Most points and curves in one file (work is bounded before it is allocated).
 pub const MAX_ENTRIES: usize = 1000;
 /// Most rows of one curve.
@@ -295,12 +333,15 @@ fn point(r: &TableReader<'_>) -> Result<Point, CalibrateError> {
         ));
     }
     let v = r.required_positive("amplitude_v", "demand amplitude, V")?;
-    if v > MAX_AMPLITUDE {
+    if !(MIN_AMPLITUDE..=MAX_AMPLITUDE).contains(&v) {
         let line = r.get("amplitude_v").map_or(r.line, |(_, l)| l);
         return Err(r.err(
             line,
             "amplitude_v",
-            format!("is {v} V; must be <= {MAX_AMPLITUDE} V"),
+            format!(
+                "is {} V; must be {MIN_AMPLITUDE} to {MAX_AMPLITUDE} V",
+                Num(v)
+            ),
         ));
     }
     let (raw, vline) = r.required_number("value", &format!("the measured {}", quantity.name()))?;
@@ -324,7 +365,36 @@ fn point(r: &TableReader<'_>) -> Result<Point, CalibrateError> {
         }
         _ => {}
     }
+    let (lo, hi, range) = plausible(quantity);
+    if !(value.is_finite() && value >= lo && value <= hi) {
+        let si = if factor == 1.0 {
+            String::new()
+        } else {
+            format!(" = {} {}", Num(value), quantity.si_unit())
+        };
+        return bad(format!(
+            "is {} {unit}{si}; must be within {} to {} {range}",
+            Num(raw),
+            Num(lo),
+            Num(hi)
+        ));
+    }
     let uncertainty = r.positive("uncertainty", &format!("one standard deviation in {unit}"))?;
+    if let Some(u) = uncertainty
+        && (!(u * factor).is_finite() || u * factor < MIN_RELATIVE_UNCERTAINTY * value.abs())
+    {
+        let line = r.get("uncertainty").map_or(r.line, |(_, l)| l);
+        return Err(r.err(
+            line,
+            "uncertainty",
+            format!(
+                "is {} {unit}; must be finite and at least {} of the value ({} {unit}), or the point outweighs every other by more than 1e12",
+                Num(u),
+                Num(MIN_RELATIVE_UNCERTAINTY),
+                Num(MIN_RELATIVE_UNCERTAINTY * raw.abs())
+            ),
+        ));
+    }
     let frequency_hz = r.positive("frequency_hz", "loop frequency, Hz")?;
     if frequency_hz.is_some() && !matches!(quantity, Quantity::Hysteresis | Quantity::Stroke) {
         let line = r.get("frequency_hz").map_or(r.line, |(_, l)| l);
