@@ -421,6 +421,22 @@ pub fn calibrate(
         curves: set.curves.clone(),
     }
     .len();
+    // More free parameters than fitted residuals: no unique answer, refused before the
+    // search (5 keys on 2 points searched for minutes).
+    if resolved.free.len() > n_res {
+        return Err(CalibrateError::Request {
+            message: format!(
+                "{} free parameters ({}) on {n_res} fitted residuals: the fit is underdetermined; free at most {n_res} keys or fit on more measurements",
+                resolved.free.len(),
+                resolved
+                    .free
+                    .iter()
+                    .map(|f| f.key.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        });
+    }
 
     let f = fit(
         m,

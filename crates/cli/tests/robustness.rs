@@ -686,3 +686,61 @@ fn issue30_h2_long_simulations_draw_in_linear_time() {
     let svg = std::fs::metadata(d.path().join("phsv-out/simulate.svg")).unwrap();
     assert!(svg.len() < 2_000_000, "{} bytes", svg.len());
 }
+
+#[test]
+fn issue30_h4_underdetermined_calibrations_are_refused_before_the_search() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("bench.toml"),
+        "[[point]]\nid = \"a\"\nquantity = \"bandwidth_3db_hz\"\nsupply_pressure_pa = 140e5\namplitude_v = 22.5\nvalue = 38.0\nunit = \"Hz\"\n\n[[point]]\nid = \"b\"\nquantity = \"bandwidth_3db_hz\"\nsupply_pressure_pa = 70e5\namplitude_v = 22.5\nvalue = 16.0\nunit = \"Hz\"\n",
+    )
+    .unwrap();
+    let t0 = Instant::now();
+    refused_in(
+        d.path(),
+        &[
+            "calibrate",
+            "--measurements",
+            "bench.toml",
+            "--free",
+            "deflector.mass,spool.mass,first_stage.discharge_coefficient,losses.spool_viscous_friction,losses.flow_recovery_efficiency",
+        ],
+        &[
+            "5 free parameters",
+            "on 2 fitted residuals",
+            "underdetermined",
+        ],
+    );
+    assert!(t0.elapsed() < Duration::from_secs(10), "{:?}", t0.elapsed());
+}
+
+#[test]
+fn issue30_h5_w12_degenerate_vortex_valves_are_refused_naming_the_key() {
+    // 1e-300 ran for more than 600 s; 5e-324 kg/m^3 gave null fields with exit code 0.
+    refused(
+        &[
+            "vortex",
+            "calibrate",
+            "--set",
+            "vortex.supply_area_ratio=1e-300",
+        ],
+        &["vortex.supply_area_ratio", ">= 0.001"],
+    );
+    refused(
+        &["vortex", "compare", "--set", "vortex.density=5e-324"],
+        &["vortex.density", ">= 0.1"],
+    );
+}
+
+#[test]
+fn issue30_w11_datasheets_without_a_valve_to_test_are_refused() {
+    // Both gave null fields in an exit-0 JSON.
+    refused(
+        &["datasheet", "--set", "second_stage.rated_voltage=1e-300"],
+        &["second_stage.rated_voltage", ">= 0.1"],
+    );
+    refused(
+        &["datasheet", "--set", "spool.port_width=0"],
+        &["spool.port_width", "open metering port"],
+    );
+}

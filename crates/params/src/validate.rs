@@ -330,13 +330,13 @@ impl ValveParams {
         check(
             "vortex.supply_area_ratio",
             v.supply_area_ratio,
-            OpenClosed(0.0, 100.0),
+            Closed(MIN_VORTEX_RATIO, 100.0),
             "-",
         )?;
         check(
             "vortex.control_area_ratio",
             v.control_area_ratio,
-            OpenClosed(0.0, 10.0),
+            Closed(MIN_VORTEX_RATIO, 10.0),
             "-",
         )?;
         for (k, c) in [
@@ -358,7 +358,7 @@ impl ValveParams {
         check(
             "vortex.pickoff_radius_ratio",
             v.pickoff_radius_ratio,
-            OpenClosed(0.0, 100.0),
+            Closed(MIN_VORTEX_RATIO, 100.0),
             "-",
         )?;
         check(
@@ -370,25 +370,25 @@ impl ValveParams {
         check(
             "vortex.momentum_efficiency",
             v.momentum_efficiency,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_VORTEX_RATIO, 1.0),
             "-",
         )?;
         check(
             "vortex.vortex_exponent",
             v.vortex_exponent,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_VORTEX_RATIO, 1.0),
             "-",
         )?;
         check(
             "vortex.pickoff_spread",
             v.pickoff_spread,
-            OpenClosed(0.0, 100.0),
+            Closed(MIN_VORTEX_RATIO, 100.0),
             "-",
         )?;
         check(
             "vortex.pickoff_recovery",
             v.pickoff_recovery,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_VORTEX_RATIO, 1.0),
             "-",
         )?;
         check(
@@ -403,7 +403,7 @@ impl ValveParams {
             Closed(0.0, 1e9),
             "Pa",
         )?;
-        check("vortex.density", v.density, OpenClosed(0.0, 1e5), "kg/m^3")?;
+        check("vortex.density", v.density, Closed(0.1, 1e5), "kg/m^3")?;
         rule(
             "vortex.back_pressure",
             v.back_pressure,
@@ -513,6 +513,11 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
         true
     })
 }
+
+/// Smallest dimensionless ratio, efficiency or exponent of the vortex valves' lumped
+/// laws (Appendix A): below 1e-3 a port, a pick-off or a recovery is absent, and the
+/// laws' flow solves do not end (a supply area ratio of 1e-300 ran for over 10 minutes).
+const MIN_VORTEX_RATIO: f64 = 1e-3;
 
 /// Smallest discharge coefficient of an orifice: below about 0.05 even a laminar,
 /// low-Reynolds-number orifice is no orifice (sharp-edged ones sit at 0.6–0.8), and the
@@ -659,7 +664,7 @@ impl ValveParams {
         check(
             "second_stage.rated_voltage",
             s.rated_voltage,
-            OpenClosed(0.0, 1e4),
+            Closed(0.1, 1e4),
             "V",
         )?;
         check(

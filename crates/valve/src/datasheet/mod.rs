@@ -119,6 +119,14 @@ pub fn datasheet(
     tick: &(dyn Fn() + Sync),
 ) -> Result<Datasheet, ValveError> {
     bench.check()?;
+    let width = model.metering().port_width;
+    if !(width > 0.0) {
+        return Err(ValveError::BadInput {
+            message: format!(
+                "metering port width {width} m (spool.port_width, second_stage.port_width): a datasheet needs an open metering port, > 0 m"
+            ),
+        });
+    }
     let ((flow, static_tests), (steps, frequency)) = rayon::join(
         || {
             let f = flow::flow_test(model, bench);
