@@ -156,9 +156,9 @@ pub fn progress_bar(len: u64, message: &str, show: bool) -> indicatif::ProgressB
 /// parameter set's).
 #[derive(Debug, Clone, clap::Args)]
 pub struct OperatingPointArgs {
-    /// Steady demand voltage of the operating point, V.
-    #[arg(long, value_name = "V", default_value_t = 0.0)]
-    pub demand: f64,
+    /// Steady demand voltage of the operating point, V (default 0: null).
+    #[arg(long, value_name = "V")]
+    pub demand: Option<f64>,
     /// Supply pressure of the operating point, Pa (default: operating.supply_pressure).
     #[arg(long, value_name = "PA")]
     pub supply_pressure: Option<f64>,
@@ -174,6 +174,20 @@ pub struct OperatingPointArgs {
 }
 
 impl OperatingPointArgs {
+    /// The options given, by name (they only act with `--export`).
+    pub fn given(&self) -> Vec<&'static str> {
+        [
+            ("--demand", self.demand.is_some()),
+            ("--supply-pressure", self.supply_pressure.is_some()),
+            ("--return-pressure", self.return_pressure.is_some()),
+            ("--load-pressure-a", self.load_pressure_a.is_some()),
+            ("--load-pressure-b", self.load_pressure_b.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(n, g)| g.then_some(n))
+        .collect()
+    }
+
     /// The operating point on `m`, checked.
     pub fn resolve(&self, m: &ValveModel) -> Result<phsv_valve::linear::operating::OperatingPoint> {
         let mut ports = *m.ports();
@@ -187,10 +201,10 @@ impl OperatingPointArgs {
             ports.load = Some((a, b));
         }
         let op = phsv_valve::linear::operating::OperatingPoint {
-            demand_voltage: self.demand,
+            demand_voltage: self.demand.unwrap_or(0.0),
             ports,
         };
-        op.validate()?;
+        op.validate(m)?;
         Ok(op)
     }
 }

@@ -744,3 +744,35 @@ fn issue30_w11_datasheets_without_a_valve_to_test_are_refused() {
         &["spool.port_width", "open metering port"],
     );
 }
+
+#[test]
+fn issue30_w15_operating_points_take_the_ranges_and_act_only_with_export() {
+    // --supply-pressure 1e300 and --load-pressure-a 1e12 bypassed the parameter ranges.
+    refused(
+        &[
+            "linear",
+            "--export",
+            "op.json",
+            "--supply-pressure",
+            "1e300",
+        ],
+        &["supply pressure", "0..=1e9 Pa"],
+    );
+    refused(
+        &[
+            "linear",
+            "--export",
+            "op.json",
+            "--load-pressure-a",
+            "1e12",
+            "--load-pressure-b",
+            "0",
+        ],
+        &["load pressure A", "0..=1e9 Pa"],
+    );
+    // Issue 32: without --export these options were silently ignored.
+    refused(
+        &["linear", "--supply-pressure", "70e5", "--demand", "10"],
+        &["--demand, --supply-pressure", "no effect without it"],
+    );
+}

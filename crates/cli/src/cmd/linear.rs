@@ -32,6 +32,13 @@ pub struct Args {
 
 /// Run `phsv linear`.
 pub fn run(a: &Args) -> Result<()> {
+    let given = a.point.given();
+    if a.export.is_none() && !given.is_empty() {
+        anyhow::bail!(
+            "{} set the operating point of `--export FILE` and have no effect without it (the analysis is about null at the parameters' pressures; change those with --set operating.supply_pressure=... )",
+            given.join(", ")
+        );
+    }
     let p = a.common.params()?;
     let m = model(&p)?;
     if let Some(path) = &a.export {

@@ -17,6 +17,9 @@ use crate::model::{NSTATES, ValveModel, idx};
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 use serde::Serialize;
 
+/// Highest pressure of an operating point, Pa (as `operating.supply_pressure`).
+const MAX_PRESSURE: f64 = 1e9;
+
 /// A steady operating condition of the valve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OperatingPoint {
@@ -35,22 +38,31 @@ impl OperatingPoint {
         }
     }
 
-    /// Check the numbers; the error names the bad one.
-    pub fn validate(&self) -> Result<(), ValveError> {
+    /// Check the numbers against the ranges every command applies (pressures as the
+    /// parameter layer allows them, 0 to 1e9 Pa; the demand within
+    /// [`crate::response::bode::check_demand`]'s range of `m`); the error names the bad one.
+    pub fn validate(&self, m: &ValveModel) -> Result<(), ValveError> {
         let (pa, pb) = self.ports.load_pressures();
         for (name, v) in [
-            ("demand voltage", self.demand_voltage),
             ("supply pressure", self.ports.supply),
             ("return pressure", self.ports.ret),
             ("load pressure A", pa),
             ("load pressure B", pb),
         ] {
-            if !v.is_finite() {
+            if !(v.is_finite() && (0.0..=MAX_PRESSURE).contains(&v)) {
                 return Err(ValveError::BadInput {
-                    message: format!("operating point: {name} = {v} is not finite"),
+                    message: format!(
+                        "operating point: {name} = {} Pa must be within 0..=1e9 Pa (the parameters' pressure range)",
+                        phsv_params::display::Num(v)
+                    ),
                 });
             }
         }
+        crate::response::bode::check_demand(m, self.demand_voltage).map_err(|e| {
+            ValveError::BadInput {
+                message: format!("operating point: {e}"),
+            }
+        })?;
         if !(self.ports.supply > self.ports.ret && self.ports.ret >= 0.0) {
             return Err(ValveError::BadInput {
                 message: format!(
@@ -153,7 +165,7 @@ fn newton(
 /// The steady state at `op`: Newton from null, continued in the demand (8, then 64
 /// steps) when a direct solve fails.
 pub fn equilibrium(m: &ValveModel, op: &OperatingPoint) -> Result<Equilibrium, ValveError> {
-    op.validate()?;
+    op.validate(m)?;
     let mut iterations = 0;
     let start = {
         let p0 = m.orifices().null_pressure(op.ports.supply, op.ports.ret);
