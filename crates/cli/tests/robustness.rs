@@ -776,3 +776,32 @@ fn issue30_w15_operating_points_take_the_ranges_and_act_only_with_export() {
         &["--demand, --supply-pressure", "no effect without it"],
     );
 }
+
+#[test]
+fn issue30_w13_checkpoints_and_shards_are_checked_value_by_value() {
+    // A row set to NaN, inf or −5 was resumed and merged ("check every row" held for the
+    // indices only).
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path();
+    let grid = ["tradeoff", "--grid", "--nx", "3", "--ny", "4", "--quiet"];
+    ok_in(p, &[&grid[..], &["--output", "a.h5"]].concat());
+    for (value, k) in [(f64::NAN, 0), (f64::INFINITY, 1), (-5.0, 2)] {
+        let mut f = phsv_sweep::GridFile::read(&p.join("a.h5")).unwrap();
+        f.data.bandwidth_hz[[k, 1]] = value;
+        f.write(&p.join("b.partial.h5")).unwrap();
+        refused_in(
+            p,
+            &[&grid[..], &["--output", "b.h5"]].concat(),
+            &[
+                "b.partial.h5",
+                &format!("`bandwidth_hz`[row {k}, column 1]"),
+            ],
+        );
+        std::fs::rename(p.join("b.partial.h5"), p.join("shard.h5")).unwrap();
+        refused_in(
+            p,
+            &["merge", "m.h5", "shard.h5"],
+            &["shard.h5", "bandwidth"],
+        );
+    }
+}

@@ -172,20 +172,36 @@ impl GridFile {
             }
             Array2::from_shape_vec((index.len(), nx), d).map_err(|e| bad(format!("`{n}`: {e}")))
         };
+        // Every value is checked, not only the indices: a row edited to NaN, infinity or a
+        // negative bandwidth is no result of this program and must not be resumed or merged.
+        let checked = |n: &str, positive: bool| -> Result<Array2<f64>, SweepError> {
+            let a = grid(n)?;
+            for ((k, j), &x) in a.indexed_iter() {
+                if !(x.is_finite() && (!positive || x > 0.0)) {
+                    return Err(bad(format!(
+                        "`{n}`[row {}, column {j}] = {x}: a {} is finite{}; the file was not written whole by phsv tradeoff",
+                        index[k],
+                        if positive { "bandwidth" } else { "stroke" },
+                        if positive { " and > 0 Hz" } else { "" }
+                    )));
+                }
+            }
+            Ok(a)
+        };
         let nonlinear = if r
             .datasets("")?
             .iter()
             .any(|d| d == "nonlinear_bandwidth_hz")
         {
-            Some(grid("nonlinear_bandwidth_hz")?)
+            Some(checked("nonlinear_bandwidth_hz", true)?)
         } else {
             None
         };
         Ok(Self {
             data: GridData {
-                bandwidth_hz: grid("bandwidth_hz")?,
-                bandwidth_no_flow_force_hz: grid("bandwidth_no_flow_force_hz")?,
-                stroke_m: grid("stroke")?,
+                bandwidth_hz: checked("bandwidth_hz", true)?,
+                bandwidth_no_flow_force_hz: checked("bandwidth_no_flow_force_hz", true)?,
+                stroke_m: checked("stroke", false)?,
                 nonlinear_bandwidth_hz: nonlinear,
                 index,
             },
