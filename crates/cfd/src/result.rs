@@ -105,6 +105,12 @@ pub struct CaseResult {
     pub wall_time_s: Option<f64>,
 }
 
+/// Fewest force samples in a transient case's averaging window.
+const MIN_WINDOW_SAMPLES: usize = 10;
+/// Largest plausible force, in multiples of the section's force scale (the supply
+/// pressure over the jet's area): a deflector cannot feel many times the jet's thrust.
+const MAX_FORCE_OVER_SCALE: f64 = 10.0;
+
 /// Mean, band and standard deviation of `v` over `t` in `[t0, t1]`; samples weighted
 /// by their time step (uniform for iterations).
 fn window_stats(t: &[f64], v: &[f64], t0: f64) -> (f64, f64, f64) {
@@ -242,6 +248,49 @@ pub fn assess_with(
         ));
     }
     let flows = [&supply, &ret, &qa, &qb];
+    // The records themselves: time strictly increasing, the whole window run, and a
+    // force the section's pressures can produce (a one-row force.dat, a constant 1e5 N
+    // or a reversed time were judged converged and tabulated).
+    for (name, m) in [
+        ("force", &fx),
+        ("supply flow", &supply),
+        ("return flow", &ret),
+        ("receiver A flow", &qa),
+        ("receiver B flow", &qb),
+    ] {
+        if let Some(k) = (1..m.t.len()).find(|&k| !(m.t[k] > m.t[k - 1])) {
+            reasons.push(format!(
+                "the {name} record's time is not increasing at row {} ({} after {})",
+                k + 1,
+                m.t[k],
+                m.t[k - 1]
+            ));
+        }
+    }
+    let in_window = fx.t.iter().filter(|&&t| t >= t0).count();
+    let needed = match s.mode {
+        Mode::Steady => s.window_iterations as usize,
+        Mode::Transient => MIN_WINDOW_SAMPLES,
+    };
+    let whole = match s.mode {
+        Mode::Steady => t_end >= f64::from(s.window_iterations),
+        Mode::Transient => fx.t.first().is_some_and(|&t| t <= t0),
+    };
+    if in_window < needed || !whole {
+        reasons.push(format!(
+            "the force record holds {in_window} samples in its averaging window from {t0:e} to {t_end:e}, of the {needed} a whole window has: the run stopped early or its record was cut"
+        ));
+    }
+    if !(force.is_finite() && force.abs() <= MAX_FORCE_OVER_SCALE * scale_f) {
+        reasons.push(format!(
+            "the mean force {force:.3e} N is beyond {MAX_FORCE_OVER_SCALE} times the section's force scale {scale_f:.3e} N: no jet of these pressures gives it"
+        ));
+    }
+    if !(q_s.is_finite() && q_s > 0.0) {
+        reasons.push(format!(
+            "the supply flow {q_s:.3e} m^3/s is not a flow into the case"
+        ));
+    }
     let mut flow_band: f64 = 0.0;
     match s.mode {
         Mode::Steady => {

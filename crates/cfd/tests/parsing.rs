@@ -159,3 +159,74 @@ fn malformed_outputs() {
     let e = parse_check_mesh("Checking geometry...\n", Path::new("log.checkMesh")).unwrap_err();
     assert!(e.to_string().contains("cells:"), "{e}");
 }
+
+/// Copy of the sample case with its force record replaced by `edit` of its rows.
+fn edited_sample(edit: impl Fn(Vec<String>) -> Vec<String>) -> tempfile::TempDir {
+    fn copy(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let e = e.unwrap();
+            let dst = to.join(e.file_name());
+            if e.file_type().unwrap().is_dir() {
+                copy(&e.path(), &dst);
+            } else {
+                std::fs::copy(e.path(), dst).unwrap();
+            }
+        }
+    }
+    let d = tempfile::tempdir().unwrap();
+    copy(&sample(), d.path());
+    let f = d
+        .path()
+        .join("transient/postProcessing/deflectorForce/0/force.dat");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let (head, rows): (Vec<String>, Vec<String>) = text
+        .lines()
+        .map(str::to_string)
+        .partition(|l| l.starts_with('#'));
+    let mut out = head;
+    out.extend(edit(rows));
+    std::fs::write(&f, out.join("\n") + "\n").unwrap();
+    d
+}
+
+/// Issue 30 W14: a force record of one row, a constant 1e5 N, or a reversed time was
+/// judged converged and tabulated; each is now not converged, with the reason.
+#[test]
+fn implausible_force_records_are_not_converged() {
+    let cases: [(&str, Box<dyn Fn(Vec<String>) -> Vec<String>>); 3] = [
+        (
+            "samples in its averaging window",
+            Box::new(|r| r[r.len() - 1..].to_vec()),
+        ),
+        (
+            "beyond 10 times the section's force scale",
+            Box::new(|r| {
+                r.iter()
+                    .map(|l| {
+                        let t = l.split_whitespace().next().unwrap();
+                        format!("{t}\t(-1e5 0 0)\t(-1e5 0 0)\t(0 0 0)")
+                    })
+                    .collect()
+            }),
+        ),
+        (
+            "time is not increasing",
+            Box::new(|mut r| {
+                let n = r.len();
+                r.swap(n - 2, n - 1);
+                r
+            }),
+        ),
+    ];
+    for (why, edit) in cases {
+        let d = edited_sample(edit);
+        let r = assess_case(d.path(), &spec(), "sample", None).unwrap();
+        assert!(!r.converged, "{why}");
+        assert!(
+            r.not_converged_because.iter().any(|m| m.contains(why)),
+            "`{why}` not in {:?}",
+            r.not_converged_because
+        );
+    }
+}
