@@ -805,3 +805,20 @@ fn issue30_w13_checkpoints_and_shards_are_checked_value_by_value() {
         );
     }
 }
+
+#[test]
+fn issue30_u5_files_named_as_binary_formats_they_are_not_say_so() {
+    // A MATLAB v4 file was read as CSV: "not UTF-8 … expected CSV".
+    let d = tempfile::tempdir().unwrap();
+    let mut v4 = vec![0u8, 0, 0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 0, 0, 0, 0, 2, 0, 0, 0];
+    v4.extend_from_slice(b"x\0");
+    v4.extend(std::iter::repeat_n(0xffu8, 24));
+    std::fs::write(d.path().join("old.mat"), v4).unwrap();
+    refused_in(
+        d.path(),
+        &["fit", "old.mat"],
+        &["old.mat", "MATLAB v4", "-v7"],
+    );
+    std::fs::write(d.path().join("cut.h5"), b"\x89HD").unwrap();
+    refused_in(d.path(), &["fit", "cut.h5"], &["cut.h5", "HDF5 signature"]);
+}

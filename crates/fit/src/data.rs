@@ -77,7 +77,31 @@ pub enum Table {
 impl Table {
     /// Open `path`, telling the format by its signature.
     pub fn open(path: &Path) -> Result<Self, FitError> {
-        Ok(match phsv_io::sniff(path)? {
+        let format = phsv_io::sniff(path)?;
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        // A name that promises a binary format the signature does not show is said so, not
+        // read as CSV text.
+        let promised = match ext.as_deref() {
+            Some("mat") => Some((
+                "a MATLAB v5 or v7.3 MAT-file",
+                "no `MATLAB 5.0 MAT-file` header and no HDF5 signature: a MATLAB v4 file (save with save(FILE, '-v7')) or a truncated one",
+            )),
+            Some("h5" | "hdf5" | "he5") => Some((
+                "an HDF5 file",
+                "no HDF5 signature at byte 0, 512, 1024 or 2048: a truncated file or another format",
+            )),
+            _ => None,
+        };
+        if let (phsv_io::Format::Text, Some((what, why))) = (format, promised) {
+            return Err(FitError::BadData {
+                source_name: path.display().to_string(),
+                message: format!("is named as {what} but is not one ({why})"),
+            });
+        }
+        Ok(match format {
             phsv_io::Format::Hdf5 => Table::Hdf5(phsv_io::h5::Reader::open(path)?),
             phsv_io::Format::Mat5 => Table::Mat(phsv_io::mat::MatFile::open(path)?),
             phsv_io::Format::Text => Table::Csv(phsv_io::csv_table::read(path)?),
