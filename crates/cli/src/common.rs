@@ -157,19 +157,19 @@ pub fn progress_bar(len: u64, message: &str, show: bool) -> indicatif::ProgressB
 #[derive(Debug, Clone, clap::Args)]
 pub struct OperatingPointArgs {
     /// Steady demand voltage of the operating point, V (default 0: null).
-    #[arg(long, value_name = "V")]
+    #[arg(long, value_name = "V", value_parser = volts)]
     pub demand: Option<f64>,
     /// Supply pressure of the operating point, Pa (default: operating.supply_pressure).
-    #[arg(long, value_name = "PA")]
+    #[arg(long, value_name = "PA", value_parser = pascals)]
     pub supply_pressure: Option<f64>,
     /// Return pressure, Pa (default: operating.return_pressure).
-    #[arg(long, value_name = "PA")]
+    #[arg(long, value_name = "PA", value_parser = pascals)]
     pub return_pressure: Option<f64>,
     /// Load port A pressure, Pa (default: second_stage.load_pressure_a, else no load).
-    #[arg(long, value_name = "PA", requires = "load_pressure_b")]
+    #[arg(long, value_name = "PA", requires = "load_pressure_b", value_parser = pascals)]
     pub load_pressure_a: Option<f64>,
     /// Load port B pressure, Pa (default: second_stage.load_pressure_b, else no load).
-    #[arg(long, value_name = "PA", requires = "load_pressure_a")]
+    #[arg(long, value_name = "PA", requires = "load_pressure_a", value_parser = pascals)]
     pub load_pressure_b: Option<f64>,
 }
 
@@ -207,4 +207,45 @@ impl OperatingPointArgs {
         op.validate(m)?;
         Ok(op)
     }
+}
+
+/// Value parsers of numbers people type, with units (`phsv_params::units`): a bare
+/// number is in the unit the option's help names.
+fn with_unit(s: &str, dim: phsv_params::units::Dimension, default: &str) -> Result<f64, String> {
+    phsv_params::units::parse(s, dim, default).map_err(|e| e.to_string())
+}
+
+/// A voltage, V.
+pub fn volts(s: &str) -> Result<f64, String> {
+    with_unit(s, phsv_params::units::Dimension::Voltage, "V")
+}
+
+/// A pressure, Pa.
+pub fn pascals(s: &str) -> Result<f64, String> {
+    with_unit(s, phsv_params::units::Dimension::Pressure, "Pa")
+}
+
+/// A time, s.
+pub fn seconds(s: &str) -> Result<f64, String> {
+    with_unit(s, phsv_params::units::Dimension::Time, "s")
+}
+
+/// A frequency, Hz.
+pub fn hertz(s: &str) -> Result<f64, String> {
+    with_unit(s, phsv_params::units::Dimension::Frequency, "Hz")
+}
+
+/// A pressure given in bar (the option's unit), returned in bar; a bare number that is
+/// plausible only in Pa is refused with the likely mistake named.
+pub fn pressure_in_bar(s: &str) -> Result<f64, String> {
+    let pa = with_unit(s, phsv_params::units::Dimension::Pressure, "bar")?;
+    let bare = s.trim().parse::<f64>().is_ok();
+    if bare && pa > 1e9 {
+        return Err(format!(
+            "`{s}` bar is {} Pa, beyond any servovalve: this option is in bar; did you mean {}bar (or write the unit, `{s}Pa`)?",
+            phsv_params::display::Num(pa),
+            phsv_params::display::Num(pa / 1e10)
+        ));
+    }
+    Ok(pa / 1e5)
 }

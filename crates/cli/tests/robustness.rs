@@ -822,3 +822,60 @@ fn issue30_u5_files_named_as_binary_formats_they_are_not_say_so() {
     std::fs::write(d.path().join("cut.h5"), b"\x89HD").unwrap();
     refused_in(d.path(), &["fit", "cut.h5"], &["cut.h5", "HDF5 signature"]);
 }
+
+// Issue 32: numbers from people accept units; a unit of the wrong kind or a bare number
+// plausible only in another unit is refused naming the likely mistake.
+
+#[test]
+fn issue32_numbers_accept_units_and_name_the_likely_mistake() {
+    let d = tempfile::tempdir().unwrap();
+    let params = |set: &str| -> serde_json::Value {
+        serde_json::from_str(&ok_in(d.path(), &["params", "--set", set, "--json"])).unwrap()
+    };
+    let v = params("operating.supply_pressure=140bar");
+    assert_eq!(v["parameters"]["operating"]["supply_pressure"], 14e6, "{v}");
+    let v = params("bimorph.free_length=12.85mm");
+    assert!(
+        (v["parameters"]["bimorph"]["free_length"].as_f64().unwrap() - 12.85e-3).abs() < 1e-15,
+        "{v}"
+    );
+    refused(
+        &["params", "--set", "operating.supply_pressure=140V"],
+        &[
+            "operating.supply_pressure",
+            "`V` is a voltage",
+            "this is a pressure",
+        ],
+    );
+    // Options are read by the argument parser: its refusals exit with code 2, as
+    // every usage error does.
+    let usage = |args: &[&str], fragments: &[&str]| {
+        let (rc, _, err) = run(args, d.path(), Duration::from_secs(30));
+        assert_eq!(rc, 2, "{args:?}: {err}");
+        for f in fragments {
+            assert!(err.contains(f), "{args:?}: `{f}` not in {err}");
+        }
+    };
+    usage(
+        &["bode", "--pressures", "140e5"],
+        &["--pressures", "did you mean 140bar"],
+    );
+    let a: serde_json::Value = serde_json::from_str(&ok_in(
+        d.path(),
+        &[
+            "step",
+            "--amplitude",
+            "22.5V",
+            "--duration",
+            "50ms",
+            "--json",
+            "--quiet",
+        ],
+    ))
+    .unwrap();
+    assert_eq!(a["amplitude"], 22.5);
+    usage(
+        &["step", "--amplitude", "22.5bar"],
+        &["`bar` is a pressure"],
+    );
+}

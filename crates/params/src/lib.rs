@@ -27,6 +27,7 @@ mod error;
 mod load;
 mod sections;
 pub mod thesis;
+pub mod units;
 mod validate;
 
 pub use error::ParamError;

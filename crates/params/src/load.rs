@@ -231,6 +231,7 @@ fn resolve(mut table: Table, overrides: &[&str]) -> Result<ValveParams, ParamErr
         let base = table.clone();
         for o in overrides {
             let (path, value) = parse_override(o)?;
+            let value = with_unit(&path, value)?;
             apply_override(&mut table, &path, value)?;
         }
         check_sections(&base, &table)?;
@@ -241,6 +242,43 @@ fn resolve(mut table: Table, overrides: &[&str]) -> Result<ValveParams, ParamErr
         serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(deser_error)?;
     params.validate()?;
     Ok(params)
+}
+
+/// A `--set` value written with a unit (`140bar`, `200um`, `10ms`) in the key's SI unit;
+/// other values unchanged. A unit of another dimension than the key's, or on a key whose
+/// unit is not a plain SI unit, is refused naming the key.
+fn with_unit(path: &[String], value: Value) -> Result<Value, ParamError> {
+    let Value::String(text) = &value else {
+        return Ok(value);
+    };
+    let Some((_, suffix)) = crate::units::split(text) else {
+        return Ok(value);
+    };
+    if crate::units::unit(suffix).is_none() {
+        // Not a unit: a string value such as `bouc-wen` stays a string.
+        return Ok(value);
+    }
+    let key = path.join(".");
+    let ranges = ValveParams::default().ranges();
+    let si = ranges.iter().find(|r| r.key == key).map(|r| r.unit.clone());
+    let bad = |message: String| ParamError::BadValue {
+        key: key.clone(),
+        message,
+    };
+    let Some(si) = si else {
+        return Err(bad(format!(
+            "`{text}`: a unit suffix is read for the numeric keys of the parameter set; give this key as a plain number"
+        )));
+    };
+    let Some(dim) = crate::units::si_dimension(&si) else {
+        return Err(bad(format!(
+            "`{text}`: this key is in {si}, which takes no unit suffix; give it as a plain number in {si}"
+        )));
+    };
+    let si_unit = si.split(',').next().unwrap_or("").trim().to_string();
+    crate::units::parse(text, dim, &si_unit)
+        .map(Value::Float)
+        .map_err(|e| bad(e.to_string()))
 }
 
 fn ints_to_floats(t: &mut Table) {

@@ -11,7 +11,7 @@ pub struct Args {
     #[command(flatten)]
     pub common: Common,
     /// Period of the slow triangular flow cycle, s.
-    #[arg(long, default_value_t = Bench::default().flow_cycle_s)]
+    #[arg(long, default_value_t = Bench::default().flow_cycle_s, value_parser = crate::common::seconds)]
     pub cycle: f64,
     /// Frequencies of each frequency response (1 Hz to 1 kHz).
     #[arg(long, default_value_t = Bench::default().frequency_points)]

@@ -17,7 +17,7 @@ pub struct Args {
     #[command(flatten)]
     pub common: Common,
     /// Amplitude of the nonlinear stepped sine drawn beside the linear models, V (0: none).
-    #[arg(long, default_value_t = 3.0)]
+    #[arg(long, default_value_t = 3.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
     /// Draw the phase with the amplifier's pure delay (axis clipped to −360°…0°).
     #[arg(long)]

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     pub guide_ratio: Option<f64>,
     /// Demand amplitude, V.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
     /// Evaluate a grid over L_r x k_r instead of one design.
     #[arg(long)]

@@ -27,17 +27,17 @@ pub struct SimulateArgs {
     /// Demand signal.
     #[arg(long, value_enum, default_value = "sine")]
     pub input: Signal,
-    /// Demand amplitude, V.
-    #[arg(long, default_value_t = 30.0)]
+    /// Demand amplitude, V (a unit may be given: `22.5V`, `500mV`).
+    #[arg(long, default_value_t = 30.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
-    /// Sine frequency (or chirp end frequency), Hz.
-    #[arg(long, default_value_t = 50.0)]
+    /// Sine frequency (or chirp end frequency), Hz (or `1.5kHz`).
+    #[arg(long, default_value_t = 50.0, value_parser = crate::common::hertz)]
     pub frequency: f64,
-    /// Simulated time, s.
-    #[arg(long, default_value_t = 0.2)]
+    /// Simulated time, s (or `200ms`).
+    #[arg(long, default_value_t = 0.2, value_parser = crate::common::seconds)]
     pub duration: f64,
-    /// Output sample rate, Hz.
-    #[arg(long, default_value_t = 10_000.0)]
+    /// Output sample rate, Hz (or `10kHz`).
+    #[arg(long, default_value_t = 10_000.0, value_parser = crate::common::hertz)]
     pub rate: f64,
 }
 
@@ -137,11 +137,11 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
 pub struct StepArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Step amplitude, V.
-    #[arg(long, default_value_t = 30.0)]
+    /// Step amplitude, V (a unit may be given: `22.5V`).
+    #[arg(long, default_value_t = 30.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
-    /// Simulated time, s.
-    #[arg(long, default_value_t = 0.05)]
+    /// Simulated time, s (or `50ms`).
+    #[arg(long, default_value_t = 0.05, value_parser = crate::common::seconds)]
     pub duration: f64,
 }
 
@@ -189,15 +189,16 @@ const MAX_PRESSURES: usize = 20;
 pub struct BodeArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Demand amplitude, V.
-    #[arg(long, default_value_t = 30.0)]
+    /// Demand amplitude, V (a unit may be given: `22.5V`, `500mV`).
+    #[arg(long, default_value_t = 30.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
     /// Method: `stepped` (stepped sine, crossings refined by further simulations) or
     /// `chirp` (Welch-averaged spectra).
     #[arg(long, default_value = "stepped")]
     pub method: Method,
-    /// Supply pressures in bar (comma separated); default: the parameter set's.
-    #[arg(long, value_delimiter = ',')]
+    /// Supply pressures in bar (comma separated; a unit may be given: `140bar,14MPa`);
+    /// default: the parameter set's.
+    #[arg(long, value_delimiter = ',', value_parser = crate::common::pressure_in_bar)]
     pub pressures: Vec<f64>,
     /// Frequencies of the stepped sweep (log-spaced from 1 Hz to 1 kHz).
     #[arg(long, default_value_t = 30)]
@@ -344,11 +345,11 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
 pub struct LoopArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Demand amplitude, V.
-    #[arg(long, default_value_t = 30.0)]
+    /// Demand amplitude, V (a unit may be given: `22.5V`, `500mV`).
+    #[arg(long, default_value_t = 30.0, value_parser = crate::common::volts)]
     pub amplitude: f64,
     /// Frequency, Hz (Fig 3.21: 0.5 Hz).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, value_parser = crate::common::hertz)]
     pub frequency: f64,
 }
 
