@@ -121,12 +121,32 @@ fn recovers_two_parameters_and_cross_validates() {
     }
 }
 
-/// Two free parameters and one point: the fit matches the point but cannot place both;
-/// the undetermined combination is named and the standard errors are null, not numbers.
+/// Two free parameters and one point: refused before the search (underdetermined).
+/// The same point measured twice: the fit matches it but cannot place both; the
+/// undetermined combination is named and the standard errors are null, not numbers.
 #[test]
 fn an_unidentifiable_direction_is_named() {
     let truth = preset(&["losses.supply_laminar_resistance=3e12"]);
-    let m = synthetic(&truth, &[(140.0, 22.5)]);
+    let one = synthetic(&truth, &[(140.0, 22.5)]);
+    let free = [
+        "losses.supply_laminar_resistance",
+        "first_stage.discharge_coefficient",
+    ];
+    let e = calibrate(&preset(&[]), &one, &request(&free), &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("underdetermined"), "{e}");
+    let v = one.points[0].value;
+    let point = |id: &str| {
+        format!(
+            "[[point]]\nid = \"{id}\"\nquantity = \"bandwidth_3db_hz\"\nsupply_pressure_pa = 14e6\namplitude_v = 22.5\nvalue = {v}\nunit = \"Hz\"\nuncertainty = 0.5\n"
+        )
+    };
+    let m = Measurements::parse(
+        &(point("bench-a") + &point("bench-b")),
+        Path::new("synthetic.toml"),
+    )
+    .unwrap();
     let c = calibrate(
         &preset(&[]),
         &m,

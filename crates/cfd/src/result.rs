@@ -258,7 +258,9 @@ pub fn assess_with(
         ("receiver A flow", &qa),
         ("receiver B flow", &qb),
     ] {
-        if let Some(k) = (1..m.t.len()).find(|&k| !(m.t[k] > m.t[k - 1])) {
+        if let Some(k) = (1..m.t.len())
+            .find(|&k| m.t[k].partial_cmp(&m.t[k - 1]) != Some(std::cmp::Ordering::Greater))
+        {
             reasons.push(format!(
                 "the {name} record's time is not increasing at row {} ({} after {})",
                 k + 1,

@@ -160,6 +160,9 @@ fn malformed_outputs() {
     assert!(e.to_string().contains("cells:"), "{e}");
 }
 
+/// An edit of a record's rows.
+type RowEdit = dyn Fn(Vec<String>) -> Vec<String>;
+
 /// Copy of the sample case with its force record replaced by `edit` of its rows.
 fn edited_sample(edit: impl Fn(Vec<String>) -> Vec<String>) -> tempfile::TempDir {
     fn copy(from: &Path, to: &Path) {
@@ -194,7 +197,7 @@ fn edited_sample(edit: impl Fn(Vec<String>) -> Vec<String>) -> tempfile::TempDir
 /// judged converged and tabulated; each is now not converged, with the reason.
 #[test]
 fn implausible_force_records_are_not_converged() {
-    let cases: [(&str, Box<dyn Fn(Vec<String>) -> Vec<String>>); 3] = [
+    let cases: [(&str, Box<RowEdit>); 3] = [
         (
             "samples in its averaging window",
             Box::new(|r| r[r.len() - 1..].to_vec()),

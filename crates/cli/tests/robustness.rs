@@ -263,11 +263,19 @@ fn c4_c6_c7_c8_meaningless_requests_are_refused() {
     );
     refused(&["bode", "--amplitude", "0"], &["amplitude"]);
     refused(&["bode", "--points", "0"], &["frequencies", "8 to 1000"]);
-    refused(&["tradeoff", "--amplitude", "nan"], &["amplitude"]);
-    refused(
-        &["tradeoff", "--grid", "--amplitude", "inf"],
-        &["amplitude"],
-    );
+    // Not a finite number: refused by the option's parser (a usage error, exit code 2).
+    for args in [
+        &["tradeoff", "--amplitude", "nan"][..],
+        &["tradeoff", "--grid", "--amplitude", "inf"][..],
+    ] {
+        let d = tempfile::tempdir().unwrap();
+        let (rc, _, err) = run(args, d.path(), Duration::from_secs(30));
+        assert_eq!(rc, 2, "{args:?}: {err}");
+        assert!(
+            err.contains("--amplitude") && err.contains("not a finite number"),
+            "{err}"
+        );
+    }
     refused(&["tradeoff", "--grid", "--nx", "1"], &["nx"]);
     refused(&["tradeoff", "--shard", "0/2"], &["--grid"]);
     refused(&["optimize", "--pareto", "1"], &["Pareto"]);

@@ -94,7 +94,11 @@ pub fn unit(suffix: &str) -> Option<(f64, Dimension)> {
 /// `Hz`, `kg`, `N`; the first word of a unit note such as `m^2, 0 = none` is not one).
 pub fn si_dimension(si: &str) -> Option<Dimension> {
     let word = si.split(',').next().unwrap_or("").trim();
-    unit(word).filter(|(f, _)| *f == 1.0).map(|(_, d)| d)
+    const SI: [&str; 7] = ["Pa", "V", "m", "s", "Hz", "kg", "N"];
+    SI.contains(&word)
+        .then(|| unit(word))
+        .flatten()
+        .map(|(_, d)| d)
 }
 
 /// Split `140bar`, `22.5 V` or `-1e-3mm` into the number and its unit suffix (`None`

@@ -392,9 +392,9 @@ mod tests {
         assert!(e.len() <= 4000, "{}", e.len());
         assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
         let top = e.iter().map(|p| p.1).fold(f64::MIN, f64::max);
-        assert_eq!(top, 7.0);
+        assert_eq!(top.to_bits(), 7.0f64.to_bits());
         let short = envelope(&t[..100], &y[..100], 2.0, 3.0);
         assert_eq!(short.len(), 100);
-        assert_eq!(short[10], (2.0 * t[10], 3.0 * y[10]));
+        assert!(short[10] == (2.0 * t[10], 3.0 * y[10]));
     }
 }

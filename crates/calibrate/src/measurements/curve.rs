@@ -156,7 +156,7 @@ pub(super) fn curve(r: &TableReader<'_>, dir: &Path) -> Result<Curve, CalibrateE
             x[x.len() - 1]
         )));
     }
-    if kind == CurveKind::Step && y.iter().all(|&d| d == y[0]) {
+    if kind == CurveKind::Step && y.iter().all(|d| d.to_bits() == y[0].to_bits()) {
         return Err(curve_err(format!(
             "`displacement_m` is {:e} m on every row: a step that does not move has no response to fit",
             y[0]

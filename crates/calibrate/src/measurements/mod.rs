@@ -367,7 +367,7 @@ fn point(r: &TableReader<'_>) -> Result<Point, CalibrateError> {
     }
     let (lo, hi, range) = plausible(quantity);
     if !(value.is_finite() && value >= lo && value <= hi) {
-        let si = if factor == 1.0 {
+        let si = if unit == quantity.si_unit() {
             String::new()
         } else {
             format!(" = {} {}", Num(value), quantity.si_unit())

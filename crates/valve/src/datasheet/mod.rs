@@ -120,7 +120,7 @@ pub fn datasheet(
 ) -> Result<Datasheet, ValveError> {
     bench.check()?;
     let width = model.metering().port_width;
-    if !(width > 0.0) {
+    if !(width.is_finite() && width > 0.0) {
         return Err(ValveError::BadInput {
             message: format!(
                 "metering port width {width} m (spool.port_width, second_stage.port_width): a datasheet needs an open metering port, > 0 m"

@@ -58,11 +58,19 @@ impl OperatingPoint {
                 });
             }
         }
-        crate::response::bode::check_demand(m, self.demand_voltage).map_err(|e| {
-            ValveError::BadInput {
-                message: format!("operating point: {e}"),
-            }
-        })?;
+        let rated = m.params().second_stage.rated_voltage;
+        let max = crate::response::bode::MAX_DEMAND_OVER_RATED * rated;
+        let v = self.demand_voltage;
+        if !(v.is_finite() && v.abs() <= max) {
+            return Err(ValveError::BadInput {
+                message: format!(
+                    "operating point: demand voltage = {} V must be within ±{} V, ten times the rated signal (second_stage.rated_voltage = {} V)",
+                    phsv_params::display::Num(v),
+                    phsv_params::display::Num(max),
+                    phsv_params::display::Num(rated)
+                ),
+            });
+        }
         if !(self.ports.supply > self.ports.ret && self.ports.ret >= 0.0) {
             return Err(ValveError::BadInput {
                 message: format!(
