@@ -86,6 +86,7 @@ fn round_trip_through_phsv_jet() {
     let mut p = ValveParams::default();
     p.flow_force.model = FlowForceModel::Table;
     p.flow_force.table = Some(path.display().to_string());
+    p.flow_force.extrapolation = phsv_params::Extrapolation::Error;
     let ff = FlowForce::from_params(&p, Path::new(".")).unwrap();
     for (x, ps) in [(10e-6, 100e5), (-50e-6, 70e5), (0.0, 140e5)] {
         let (f, _) = ff.eval(x, ps).unwrap();

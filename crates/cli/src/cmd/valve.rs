@@ -1,7 +1,7 @@
 //! `phsv simulate`, `phsv step`, `phsv bode`, `phsv loop`: the nonlinear valve model.
 
 use crate::common::{Common, model, print_json, progress_bar, write_atomic, write_data};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use phsv_params::BAR;
 use phsv_report::{figures, figures_bode, json as report_json};
 use phsv_valve::response::{self, Method, bode_curve};
@@ -239,8 +239,15 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
     );
     let tick = || pb.inc(1);
     let mut curves = Vec::new();
-    for q in &sets {
-        curves.push(bode_curve(q, a.amplitude, a.method, a.points, &tick)?);
+    for (q, bar) in sets.iter().zip(&pressures) {
+        curves.push(
+            bode_curve(q, a.amplitude, a.method, a.points, &tick).with_context(|| {
+                format!(
+                    "frequency response at {bar} bar, {} V ({:?} sweep)",
+                    a.amplitude, a.method
+                )
+            })?,
+        );
     }
     pb.finish_and_clear();
     let refs = phsv_report::prototype::prototype(&p).map(|r| r.1);

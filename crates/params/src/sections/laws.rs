@@ -38,11 +38,13 @@ pub enum Interpolation {
 #[serde(rename_all = "kebab-case")]
 pub enum Extrapolation {
     /// Refuse the query with an error naming the axis, the value and the range.
-    #[default]
     Error,
     /// Hold the value at the nearest edge.
     Clamp,
-    /// Continue the edge interval's straight line.
+    /// Continue the edge interval's straight line (the default: a deflector swinging past
+    /// a table's last node, as a 30 V sine near its resonance does past ±200 µm, keeps the
+    /// table's edge slope; library, CLI and report read a table alike).
+    #[default]
     Linear,
 }
 
