@@ -146,8 +146,21 @@ impl Table {
 fn words(name: &str) -> Vec<String> {
     name.split(|c: char| !c.is_alphanumeric())
         .filter(|w| !w.is_empty())
-        .map(|w| w.to_lowercase().replace('µ', "u"))
+        .map(|w| w.to_lowercase().replace(['µ', 'μ'], "u"))
         .collect()
+}
+
+/// The time unit a column's name states (`t_ms`, `time [us]`, `Time (µs)`, `t_s`):
+/// `(factor to seconds, unit)`; `None` when it states none (then the values are seconds).
+pub fn time_unit(name: &str) -> Option<(f64, &'static str)> {
+    words(name).iter().rev().find_map(|w| match w.as_str() {
+        "s" | "sec" | "secs" | "seconds" => Some((1.0, "s")),
+        "ms" | "msec" => Some((1e-3, "ms")),
+        "us" | "usec" => Some((1e-6, "µs")),
+        "ns" => Some((1e-9, "ns")),
+        "min" => Some((60.0, "min")),
+        _ => None,
+    })
 }
 
 fn is_time(name: &str) -> bool {
@@ -362,6 +375,17 @@ fn read_table_noted(
         .transpose()?;
     let t = match (time, sample_rate) {
         (Some(mut t), _) => {
+            // A column named in ms or µs is read in its unit (a `time_ms` column read as
+            // seconds gave a time constant of 17.3 s).
+            if let Some(column) = cols.time.as_deref()
+                && let Some((factor, unit)) = time_unit(column)
+                && unit != "s"
+            {
+                t.iter_mut().for_each(|v| *v *= factor);
+                notes.push(format!(
+                    "time column `{column}` read in {unit} (its name says so), converted to s"
+                ));
+            }
             untie_time(&mut t, &name, notes);
             t
         }

@@ -304,3 +304,26 @@ fn rounded_time_column() {
         .to_string();
     assert!(e.contains("strictly increasing"), "{e}");
 }
+
+/// Issue 32: a time column named in ms or µs is read in that unit, and says so.
+#[test]
+fn time_columns_named_in_ms_or_us_are_read_in_their_unit() {
+    use phsv_fit::data::time_unit;
+    assert_eq!(time_unit("time_ms"), Some((1e-3, "ms")));
+    assert_eq!(time_unit("t [µs]"), Some((1e-6, "µs")));
+    assert_eq!(time_unit("t_s_assumed_200Hz"), Some((1.0, "s")));
+    assert_eq!(time_unit("time"), None);
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("ms.csv");
+    let mut text = String::from("time_ms,V,x_um\n");
+    for k in 0..200 {
+        let t = k as f64 * 0.5;
+        let v = (t * 1e-3 * 2.0 * std::f64::consts::PI * 5.0).sin();
+        text.push_str(&format!("{t},{v},{}\n", 3.0 * v));
+    }
+    std::fs::write(&p, text).unwrap();
+    let (l, _, notes) =
+        phsv_fit::data::read_detected(&p, &phsv_fit::data::ColumnRequest::default(), None).unwrap();
+    assert!((l.t[199] - 0.0995).abs() < 1e-12, "{}", l.t[199]);
+    assert!(notes.iter().any(|n| n.contains("read in ms")), "{notes:?}");
+}

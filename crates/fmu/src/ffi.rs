@@ -62,6 +62,42 @@ impl Component {
     }
 }
 
+thread_local! {
+    /// Whether this thread is inside one of this library's FMI functions.
+    static IN_CALL: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// The message of the last panic caught inside one.
+    static LAST_PANIC: std::cell::RefCell<Option<String>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Run `f` with panics caught and kept quiet: a panic inside an FMI call is reported to
+/// the host's logger (by the caller), never printed with a backtrace on the host's
+/// stderr. Panics elsewhere in the host process go to the hook it had.
+fn quietly<R>(f: impl FnOnce() -> R) -> std::thread::Result<R> {
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if IN_CALL.with(std::cell::Cell::get) {
+                let text = info.to_string();
+                LAST_PANIC.with(|p| *p.borrow_mut() = Some(text));
+            } else {
+                previous(info);
+            }
+        }));
+    });
+    let outer = IN_CALL.with(|c| c.replace(true));
+    let r = catch_unwind(AssertUnwindSafe(f));
+    IN_CALL.with(|c| c.set(outer));
+    r
+}
+
+/// The message of the panic [`quietly`] caught last on this thread.
+fn last_panic() -> String {
+    LAST_PANIC
+        .with(|p| p.borrow_mut().take())
+        .unwrap_or_else(|| "no message".into())
+}
+
 /// Run `f` on the component behind `c`, turning errors and panics into a logged
 /// `fmi2Error`.
 fn with(
@@ -75,16 +111,19 @@ fn with(
     // SAFETY: a non-null component is one this library returned from fmi2Instantiate
     // and has not freed (the FMI contract).
     let comp = unsafe { &mut *(c as *mut Component) };
-    match catch_unwind(AssertUnwindSafe(|| f(comp))) {
+    match quietly(|| f(comp)) {
         Ok(Ok(())) => OK,
         Ok(Err(e)) => {
             comp.log(ERROR, &format!("{call}: {e}"));
             ERROR
         }
         Err(_) => {
+            let why = last_panic();
             comp.log(
                 ERROR,
-                &format!("{call}: internal error (panic caught); the instance state is kept"),
+                &format!(
+                    "{call}: internal error (panic caught: {why}); the instance state is kept"
+                ),
             );
             ERROR
         }
@@ -145,7 +184,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
-    let r = catch_unwind(|| {
+    let r = quietly(|| {
         // SAFETY: the host passes its callbacks or null.
         let (logger, environment) = match unsafe { functions.as_ref() } {
             Some(f) => (f.logger, f.componentEnvironment),
@@ -199,7 +238,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if !c.is_null() {
-        let _ = catch_unwind(|| {
+        let _ = quietly(|| {
             // SAFETY: the pointer came from fmi2Instantiate and is freed once.
             drop(unsafe { Box::from_raw(c as *mut Component) });
         });
@@ -633,5 +672,20 @@ mod tests {
         );
         assert!(uri_to_path("http://x").is_none());
         assert!(uri_to_path("file:///bad%zz").is_none());
+    }
+}
+
+#[cfg(test)]
+mod quiet_tests {
+    use super::{last_panic, quietly};
+
+    /// A panic inside an FMI call is caught, its message kept for the host's logger,
+    /// and nothing is printed (issue 30 P1: a backtrace reached the host's stderr).
+    #[test]
+    fn panics_in_calls_are_caught_and_kept_for_the_logger() {
+        let r = quietly(|| -> u32 { panic!("min > max") });
+        assert!(r.is_err());
+        assert!(last_panic().contains("min > max"));
+        assert_eq!(quietly(|| 7).unwrap(), 7);
     }
 }
