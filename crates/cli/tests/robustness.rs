@@ -887,3 +887,30 @@ fn issue32_numbers_accept_units_and_name_the_likely_mistake() {
         &["`bar` is a pressure"],
     );
 }
+
+#[test]
+fn issue30_item5_designs_against_their_demand_are_flagged() {
+    // k_r = 1, L_r = 6: a −0.168 mm stroke was reported with a 44 Hz bandwidth, no word.
+    let d = tempfile::tempdir().unwrap();
+    let (rc, out, err) = run(
+        &[
+            "tradeoff",
+            "--length-ratio",
+            "6",
+            "--stiffness-ratio",
+            "1",
+            "--json",
+        ],
+        d.path(),
+        Duration::from_secs(30),
+    );
+    assert_eq!(rc, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["stroke"].as_f64().unwrap() < 0.0, "{v}");
+    assert_eq!(v["feasible"], false);
+    assert!(v["warnings"][0].as_str().unwrap().contains("opposite sign"));
+    assert!(err.contains("not a working valve"), "{err}");
+    let ok: serde_json::Value =
+        serde_json::from_str(&ok_in(d.path(), &["tradeoff", "--json"])).unwrap();
+    assert_eq!(ok["feasible"], true);
+}

@@ -36,6 +36,30 @@ pub struct Design {
     pub stroke: f64,
 }
 
+impl Design {
+    /// Why the design is no working valve, if it is not: a stroke of the opposite sign to
+    /// the demand `amplitude` (the feedback wire's reaction outweighs the bimorph: the
+    /// spool settles against its demand, Eq 138), or no positive bandwidth. Such a point
+    /// of the ratio map is reported with this reason, never as a plain design.
+    pub fn infeasible(&self, amplitude: f64) -> Option<String> {
+        if !(self.stroke.is_finite() && self.stroke * amplitude > 0.0) {
+            return Some(format!(
+                "the steady stroke {:.4} mm has the opposite sign of the {amplitude} V demand (or none): the feedback wire outweighs the bimorph at L_r = {}, k_r = {}, and the spool settles against its demand (Eq 138)",
+                self.stroke * 1e3,
+                self.length_ratio,
+                self.stiffness_ratio
+            ));
+        }
+        if !(self.bandwidth_hz.is_finite() && self.bandwidth_hz > 0.0) {
+            return Some(format!(
+                "the reduced-model bandwidth {} Hz is not positive (Eq 140)",
+                self.bandwidth_hz
+            ));
+        }
+        None
+    }
+}
+
 /// Everything the ratio form holds fixed, taken from a base valve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TradeoffBase {

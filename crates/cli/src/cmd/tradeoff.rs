@@ -131,6 +131,12 @@ pub fn run(a: &Args) -> Result<()> {
             "bandwidth_no_flow_force_hz": d0.bandwidth_hz,
             "dimensions": { "bimorph_free_length": q.bimorph.free_length, "guide_length": q.deflector.guide_length, "bimorph_width": q.bimorph.width },
         });
+        let infeasible = d.infeasible(a.amplitude);
+        v["feasible"] = json!(infeasible.is_none());
+        v["warnings"] = json!(infeasible.iter().collect::<Vec<_>>());
+        if let Some(why) = &infeasible {
+            eprintln!("warning: not a working valve: {why}");
+        }
         if a.nonlinear {
             v["nonlinear_bandwidth_hz"] = json!(nonlinear_bandwidth(&m, &d, a.amplitude)?);
         }
@@ -265,9 +271,28 @@ pub fn run(a: &Args) -> Result<()> {
             figures.push(f3);
         }
     }
+    // Designs whose stroke runs against the demand are no working valves (Eq 138).
+    let against = done
+        .data
+        .stroke_m
+        .iter()
+        .filter(|&&x| !(x * a.amplitude > 0.0))
+        .count();
+    let warnings: Vec<String> = (against > 0)
+        .then(|| {
+            format!(
+                "{against} of {} designs have a steady stroke against the demand (the feedback wire outweighs the bimorph): no working valves, whatever their bandwidth",
+                done.data.stroke_m.len()
+            )
+        })
+        .into_iter()
+        .collect();
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     if a.common.json {
         return print_json(
-            &json!({"output": out, "rows": done.data.index.len(), "columns": done.length_ratios.len(), "shard": shard.to_string(), "figures": figures, "data": {"csv": data_csv, "hdf5": out}}),
+            &json!({"output": out, "rows": done.data.index.len(), "columns": done.length_ratios.len(), "shard": shard.to_string(), "figures": figures, "data": {"csv": data_csv, "hdf5": out}, "infeasible_designs": against, "warnings": warnings}),
         );
     }
     println!(
