@@ -396,6 +396,12 @@ pub fn calibrate(
             message: "nothing to fit: name the parameters with --free KEY,KEY (or `free = [...]` in the measurements file), or let --compare-mechanisms choose".into(),
         });
     };
+    let fitted = resolved
+        .free
+        .iter()
+        .map(|f| f.key.as_str())
+        .collect::<Vec<_>>()
+        .join(", ");
     // A `[bounds]` entry of the file that bounds nothing fitted is an error, not ignored.
     for (key, _, _, line) in &m.bounds {
         if !resolved.free.iter().any(|f| &f.key == key) {
@@ -404,13 +410,7 @@ pub fn calibrate(
                 line: *line,
                 key: format!("bounds.{key}"),
                 message: format!(
-                    "bounds a key that is not fitted (fitted: {}); `[bounds]` applies to the free keys (`free = [...]`, --free), a mechanism has its own",
-                    resolved
-                        .free
-                        .iter()
-                        .map(|f| f.key.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    "bounds a key that is not fitted (fitted: {fitted}); `[bounds]` applies to the free keys (`free = [...]`, --free), a mechanism has its own"
                 ),
             });
         }
@@ -426,14 +426,8 @@ pub fn calibrate(
     if resolved.free.len() > n_res {
         return Err(CalibrateError::Request {
             message: format!(
-                "{} free parameters ({}) on {n_res} fitted residuals: the fit is underdetermined; free at most {n_res} keys or fit on more measurements",
-                resolved.free.len(),
-                resolved
-                    .free
-                    .iter()
-                    .map(|f| f.key.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                "{} free parameters ({fitted}) on {n_res} fitted residuals: the fit is underdetermined; free at most {n_res} keys or fit on more measurements",
+                resolved.free.len()
             ),
         });
     }
