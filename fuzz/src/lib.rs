@@ -9,6 +9,7 @@
 //! tests run a short one.
 #![warn(missing_docs)]
 
+pub mod model;
 pub mod mutate;
 pub mod targets;
 
@@ -96,7 +97,8 @@ pub fn run(
                 if sig.starts_with("table read but")
                     || sig.starts_with("loop read with")
                     || sig.starts_with("round trip")
-                    || sig.starts_with("not printable") =>
+                    || sig.starts_with("not printable")
+                    || sig.starts_with("invariant:") =>
             {
                 report.wrong.push((sig, input));
             }

@@ -1,4 +1,5 @@
-//! `phsv-fuzz [TARGET|all] [--runs N] [--seed S] [--bound-ms MS] [--save DIR] [--list]`: the long
+//! `phsv-fuzz [TARGET|all] [--runs N] [--seed S] [--bound-ms MS] [--save DIR] [--list]`
+//! (`--explain FILE`: the parameter set a saved `model` input draws): the long
 //! fuzzing campaign of the readers (see the crate docs). Prints one line per target and
 //! saves every failing input under DIR (default `target/fuzz-failures`); exits 1 on a
 //! panic, a slow input or a wrong result.
@@ -26,10 +27,27 @@ fn main() {
             "--seed" => seed = number("--seed", args.next()),
             "--bound-ms" => bound_ms = number("--bound-ms", args.next()),
             "--list" => list = true,
+            "--explain" => {
+                // The parameter set a `model` input draws (`phsv step --set ...` replays it).
+                let path = args.next().unwrap_or_default();
+                match std::fs::read(&path) {
+                    Ok(bytes) => {
+                        for o in phsv_fuzz::model::overrides(&bytes) {
+                            print!(" --set {o}");
+                        }
+                        println!();
+                        return;
+                    }
+                    Err(e) => {
+                        eprintln!("--explain {path}: {e}");
+                        std::process::exit(2)
+                    }
+                }
+            }
             "--save" => save = args.next().map(Into::into).unwrap_or(save),
             "-h" | "--help" => {
                 println!(
-                    "phsv-fuzz [TARGET|all] [--runs N] [--seed S] [--bound-ms MS] [--save DIR] [--list]\ntargets:"
+                    "phsv-fuzz [TARGET|all] [--runs N] [--seed S] [--bound-ms MS] [--save DIR] [--list] [--explain FILE]\ntargets:"
                 );
                 for t in phsv_fuzz::targets::all() {
                     println!("  {:14} {}", t.name, t.about);

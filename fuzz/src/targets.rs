@@ -51,6 +51,13 @@ pub fn all() -> Vec<Target> {
             read: read_measurements,
         },
         Target {
+            name: "model",
+            about: "whole parameter sets drawn over each key's allowed range (and a little beyond) through the model: load, linear analysis, step and trajectory, with physical invariants (crate::model)",
+            text: false,
+            seeds: crate::model::model_seeds,
+            read: crate::model::read_model,
+        },
+        Target {
             name: "measured-loop",
             about: "measured loops for phsv fit (CSV, HDF5 or MATLAB v5 by signature; columns detected; phsv_fit::data::read_table)",
             text: false,
@@ -60,7 +67,8 @@ pub fn all() -> Vec<Target> {
     ]
 }
 
-fn signature(e: impl std::fmt::Display) -> String {
+/// The refusal's signature: its words without the numbers and quoted names that vary.
+pub fn signature(e: impl std::fmt::Display) -> String {
     // Numbers, quoted names and echoed input vary with the input; the words of the first
     // and last lines without them identify the branch that refused.
     let s = e.to_string();

@@ -4,11 +4,15 @@
 use std::time::Duration;
 
 fn campaign(name: &str, runs: u64) {
+    campaign_within(name, runs, Duration::from_secs(2));
+}
+
+fn campaign_within(name: &str, runs: u64, bound: Duration) {
     let t = phsv_fuzz::targets::all()
         .into_iter()
         .find(|t| t.name == name)
         .expect("target exists");
-    let r = phsv_fuzz::run(&t, runs, 0x5eed, Duration::from_secs(2), |_| {});
+    let r = phsv_fuzz::run(&t, runs, 0x5eed, bound, |_| {});
     let show = |v: &[(String, Vec<u8>)]| {
         v.iter()
             .take(3)
@@ -29,7 +33,7 @@ fn campaign(name: &str, runs: u64) {
     );
     assert!(
         r.slow.is_empty(),
-        "{name}: {} inputs over 2 s (slowest {:?})",
+        "{name}: {} inputs over {bound:?} (slowest {:?})",
         r.slow.len(),
         r.slowest
     );
@@ -61,4 +65,12 @@ fn measurements() {
 #[test]
 fn measured_loop() {
     campaign("measured-loop", 3000);
+}
+
+/// Past the parsers (issue 30, item 3): drawn parameter sets through the model, every
+/// answer within its physical envelope or a named refusal. Each input is a linear
+/// analysis and two simulations (about 7 ms, the slowest seen 1.5 s): bounded at 10 s.
+#[test]
+fn model() {
+    campaign_within("model", 600, Duration::from_secs(10));
 }

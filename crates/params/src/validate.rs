@@ -63,7 +63,9 @@ impl ValveParams {
     pub fn validate(&self) -> Result<(), ParamError> {
         use Range::*;
         let b = &self.bimorph;
-        check("bimorph.d31", b.d31, OpenClosed(0.0, 1e-6), "m/V")?;
+        // The largest piezoelectric strain constants, of PMN-PT single crystals, are about
+        // 1.5e-9 m/V (PZT ceramics 1-3e-10, Table 3-1: 2.3e-10).
+        check("bimorph.d31", b.d31, OpenClosed(0.0, 5e-9), "m/V")?;
         check(
             "bimorph.layers_per_segment",
             b.layers_per_segment,
@@ -87,7 +89,7 @@ impl ValveParams {
         check(
             "bimorph.youngs_modulus",
             b.youngs_modulus,
-            OpenClosed(0.0, 1e13),
+            Closed(MIN_MODULUS, MAX_MODULUS),
             "Pa",
         )?;
         check(
@@ -112,7 +114,7 @@ impl ValveParams {
         check(
             "feedback_wire.youngs_modulus",
             w.youngs_modulus,
-            OpenClosed(0.0, 1e13),
+            Closed(MIN_MODULUS, MAX_MODULUS),
             "Pa",
         )?;
         check(
@@ -156,13 +158,13 @@ impl ValveParams {
         check(
             "first_stage.volume_a",
             f.volume_a,
-            OpenClosed(0.0, 1.0),
+            OpenClosed(0.0, MAX_CONTROL_VOLUME),
             "m^3",
         )?;
         check(
             "first_stage.volume_b",
             f.volume_b,
-            OpenClosed(0.0, 1.0),
+            OpenClosed(0.0, MAX_CONTROL_VOLUME),
             "m^3",
         )?;
 
@@ -290,7 +292,9 @@ impl ValveParams {
         check(
             "solver.width_smoothing",
             sv.width_smoothing,
-            OpenClosed(0.0, 1e-3),
+            // A rounding band of the orifice widths, not a change of them: at most 5 µm,
+            // a quarter of the 20 µm null overlap x0 (Eq 68).
+            OpenClosed(0.0, 5e-6),
             "m",
         )?;
         check(
@@ -519,6 +523,16 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
 /// laws' flow solves do not end (a supply area ratio of 1e-300 ran for over 10 minutes).
 const MIN_VORTEX_RATIO: f64 = 1e-3;
 
+/// Largest control-chamber volume of a pilot stage, m^3 (one litre; the thesis's are
+/// mm^3): beyond it the chamber pressures settle over seconds and no step or frequency
+/// response of a servovalve is left.
+const MAX_CONTROL_VOLUME: f64 = 1e-3;
+
+/// Young's moduli of solids, Pa: from stiff polymers (1 GPa) to diamond (1.2e12 Pa).
+const MIN_MODULUS: f64 = 1e9;
+/// See [`MIN_MODULUS`].
+const MAX_MODULUS: f64 = 1.2e12;
+
 /// Smallest discharge coefficient of an orifice: below about 0.05 even a laminar,
 /// low-Reynolds-number orifice is no orifice (sharp-edged ones sit at 0.6–0.8), and the
 /// model's flows and gains vanish (1e-20 gave a −3 dB at 1 kHz from a valve that does not
@@ -577,7 +591,10 @@ impl ValveParams {
         check(
             "losses.flow_recovery_efficiency",
             l.flow_recovery_efficiency,
-            OpenClosed(0.0, 1.0),
+            // Below 20 % of its jet recovered a deflector-jet pilot drives no spool (the
+            // thesis's recover 60-90 %, Figs 3.12-3.13); there the linear and nonlinear
+            // gains part (the model fuzzer's finding at 4.5 %).
+            Closed(0.2, 1.0),
             "-, 1 = as modelled",
         )?;
         check(
