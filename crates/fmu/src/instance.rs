@@ -193,8 +193,11 @@ impl Instance {
             }
             1..=4 => Some((
                 0.0,
-                1e9,
-                "0..=1e9 Pa (the parameters' pressure range)".into(),
+                phsv_params::MAX_PRESSURE,
+                format!(
+                    "0..={:e} Pa (the parameters' pressure range)",
+                    phsv_params::MAX_PRESSURE
+                ),
             )),
             _ => None,
         }

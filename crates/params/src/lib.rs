@@ -33,7 +33,7 @@ mod validate;
 pub use error::ParamError;
 pub use load::{Preset, Source, load, load_str, parse_override, preset_names, preset_text};
 pub use sections::*;
-pub use validate::KeyRange;
+pub use validate::{KeyRange, MAX_PRESSURE};
 
 /// Unit conversion: one bar in pascal.
 pub const BAR: f64 = 1e5;

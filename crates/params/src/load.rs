@@ -275,8 +275,7 @@ fn with_unit(path: &[String], value: Value) -> Result<Value, ParamError> {
             "`{text}`: this key is in {si}, which takes no unit suffix; give it as a plain number in {si}"
         )));
     };
-    let si_unit = si.split(',').next().unwrap_or("").trim().to_string();
-    crate::units::parse(text, dim, &si_unit)
+    crate::units::parse(text, dim, crate::units::si_unit(&si))
         .map(Value::Float)
         .map_err(|e| bad(e.to_string()))
 }

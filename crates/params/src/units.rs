@@ -90,10 +90,15 @@ pub fn unit(suffix: &str) -> Option<(f64, Dimension)> {
         .map(|&(_, f, d)| (f, d))
 }
 
+/// The unit of a parameter layer's unit note (`m^2, 0 = none` → `m^2`).
+pub fn si_unit(note: &str) -> &str {
+    note.split(',').next().unwrap_or("").trim()
+}
+
 /// The dimension of an SI unit as the parameter layer names it (`Pa`, `m`, `V`, `s`,
 /// `Hz`, `kg`, `N`; the first word of a unit note such as `m^2, 0 = none` is not one).
 pub fn si_dimension(si: &str) -> Option<Dimension> {
-    let word = si.split(',').next().unwrap_or("").trim();
+    let word = si_unit(si);
     const SI: [&str; 7] = ["Pa", "V", "m", "s", "Hz", "kg", "N"];
     SI.contains(&word)
         .then(|| unit(word))

@@ -203,13 +203,13 @@ impl ValveParams {
         check(
             "operating.supply_pressure",
             o.supply_pressure,
-            OpenClosed(0.0, 1e9),
+            OpenClosed(0.0, MAX_PRESSURE),
             "Pa",
         )?;
         check(
             "operating.return_pressure",
             o.return_pressure,
-            Closed(0.0, 1e9),
+            Closed(0.0, MAX_PRESSURE),
             "Pa",
         )?;
         check("drive.delay", self.drive.delay, Closed(0.0, 1.0), "s")?;
@@ -300,7 +300,7 @@ impl ValveParams {
         check(
             "solver.max_steps_per_second",
             sv.max_steps_per_second,
-            OpenClosed(0.0, 1e9),
+            OpenClosed(0.0, MAX_PRESSURE),
             "1/s",
         )?;
         check(
@@ -398,13 +398,13 @@ impl ValveParams {
         check(
             "vortex.supply_pressure",
             v.supply_pressure,
-            OpenClosed(0.0, 1e9),
+            OpenClosed(0.0, MAX_PRESSURE),
             "Pa",
         )?;
         check(
             "vortex.back_pressure",
             v.back_pressure,
-            Closed(0.0, 1e9),
+            Closed(0.0, MAX_PRESSURE),
             "Pa",
         )?;
         check("vortex.density", v.density, Closed(0.1, 1e5), "kg/m^3")?;
@@ -522,6 +522,9 @@ fn record(key: &str, range: Range, unit: &str) -> bool {
 /// laws (Appendix A): below 1e-3 a port, a pick-off or a recovery is absent, and the
 /// laws' flow solves do not end (a supply area ratio of 1e-300 ran for over 10 minutes).
 const MIN_VORTEX_RATIO: f64 = 1e-3;
+
+/// Highest pressure any parameter, operating point or FMU input may take, Pa (10 kbar).
+pub const MAX_PRESSURE: f64 = 1e9;
 
 /// Largest control-chamber volume of a pilot stage, m^3 (one litre; the thesis's are
 /// mm^3): beyond it the chamber pressures settle over seconds and no step or frequency
@@ -660,7 +663,7 @@ impl ValveParams {
             ("second_stage.load_pressure_b", s.load_pressure_b),
         ] {
             if let Some(v) = v {
-                check(k, v, Closed(0.0, 1e9), "Pa")?;
+                check(k, v, Closed(0.0, MAX_PRESSURE), "Pa")?;
             }
         }
         match (s.load_pressure_a, s.load_pressure_b) {
@@ -687,7 +690,7 @@ impl ValveParams {
         check(
             "second_stage.rated_pressure_drop",
             s.rated_pressure_drop,
-            OpenClosed(0.0, 1e9),
+            OpenClosed(0.0, MAX_PRESSURE),
             "Pa",
         )?;
         if let Some(q) = s.rated_flow {

@@ -36,13 +36,19 @@ pub struct Design {
     pub stroke: f64,
 }
 
+/// Whether a steady stroke runs against (or without) its demand `amplitude`: no working
+/// valve (the feedback wire outweighs the bimorph, Eq 138).
+pub fn against_demand(stroke: f64, amplitude: f64) -> bool {
+    !(stroke.is_finite() && stroke * amplitude > 0.0)
+}
+
 impl Design {
     /// Why the design is no working valve, if it is not: a stroke of the opposite sign to
     /// the demand `amplitude` (the feedback wire's reaction outweighs the bimorph: the
     /// spool settles against its demand, Eq 138), or no positive bandwidth. Such a point
     /// of the ratio map is reported with this reason, never as a plain design.
     pub fn infeasible(&self, amplitude: f64) -> Option<String> {
-        if !(self.stroke.is_finite() && self.stroke * amplitude > 0.0) {
+        if against_demand(self.stroke, amplitude) {
             return Some(format!(
                 "the steady stroke {:.4} mm has the opposite sign of the {amplitude} V demand (or none): the feedback wire outweighs the bimorph at L_r = {}, k_r = {}, and the spool settles against its demand (Eq 138)",
                 self.stroke * 1e3,

@@ -276,7 +276,7 @@ pub fn run(a: &Args) -> Result<()> {
         .data
         .stroke_m
         .iter()
-        .filter(|&&x| x * a.amplitude <= 0.0 || x.is_nan())
+        .filter(|&&x| phsv_valve::tradeoff::against_demand(x, a.amplitude))
         .count();
     let warnings: Vec<String> = (against > 0)
         .then(|| {

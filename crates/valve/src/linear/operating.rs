@@ -17,9 +17,6 @@ use crate::model::{NSTATES, ValveModel, idx};
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 use serde::Serialize;
 
-/// Highest pressure of an operating point, Pa (as `operating.supply_pressure`).
-const MAX_PRESSURE: f64 = 1e9;
-
 /// A steady operating condition of the valve.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OperatingPoint {
@@ -49,7 +46,7 @@ impl OperatingPoint {
             ("load pressure A", pa),
             ("load pressure B", pb),
         ] {
-            if !(v.is_finite() && (0.0..=MAX_PRESSURE).contains(&v)) {
+            if !(v.is_finite() && (0.0..=phsv_params::MAX_PRESSURE).contains(&v)) {
                 return Err(ValveError::BadInput {
                     message: format!(
                         "operating point: {name} = {} Pa must be within 0..=1e9 Pa (the parameters' pressure range)",
@@ -58,19 +55,11 @@ impl OperatingPoint {
                 });
             }
         }
-        let rated = m.params().second_stage.rated_voltage;
-        let max = crate::response::bode::MAX_DEMAND_OVER_RATED * rated;
-        let v = self.demand_voltage;
-        if !(v.is_finite() && v.abs() <= max) {
-            return Err(ValveError::BadInput {
-                message: format!(
-                    "operating point: demand voltage = {} V must be within ±{} V, ten times the rated signal (second_stage.rated_voltage = {} V)",
-                    phsv_params::display::Num(v),
-                    phsv_params::display::Num(max),
-                    phsv_params::display::Num(rated)
-                ),
-            });
-        }
+        crate::response::bode::check_demand_of(
+            m,
+            "operating point: demand voltage",
+            self.demand_voltage,
+        )?;
         if !(self.ports.supply > self.ports.ret && self.ports.ret >= 0.0) {
             return Err(ValveError::BadInput {
                 message: format!(

@@ -53,12 +53,17 @@ pub const MAX_DEMAND_OVER_RATED: f64 = 10.0;
 /// A demand magnitude the model can stand behind: finite and at most
 /// [`MAX_DEMAND_OVER_RATED`] times the rated signal.
 pub fn check_demand(model: &ValveModel, amplitude: f64) -> Result<(), ValveError> {
+    check_demand_of(model, "demand amplitude", amplitude)
+}
+
+/// [`check_demand`] with the message naming the demand as `what`.
+pub fn check_demand_of(model: &ValveModel, what: &str, amplitude: f64) -> Result<(), ValveError> {
     let rated = model.params().second_stage.rated_voltage;
     let max = MAX_DEMAND_OVER_RATED * rated;
     if !(amplitude.is_finite() && amplitude.abs() <= max) {
         return Err(ValveError::BadInput {
             message: format!(
-                "demand amplitude {} V: must be within ±{} V, ten times the rated signal (second_stage.rated_voltage = {} V)",
+                "{what} {} V: must be within ±{} V, ten times the rated signal (second_stage.rated_voltage = {} V)",
                 Num(amplitude),
                 Num(max),
                 Num(rated)
