@@ -29,9 +29,9 @@ const SWEEP_POINTS: usize = 16;
 /// makes, so that derivatives are not noise.
 const CROSSING_TOL_HZ: f64 = 1e-4;
 /// Simulated duration of a step without `duration_s`, s (20 time constants of Mark-1).
-const STEP_DURATION: f64 = 0.1;
+pub const STEP_DURATION: f64 = 0.1;
 /// Loop frequency without `frequency_hz`, Hz (Figs 4.4 and 5.8).
-const LOOP_FREQUENCY: f64 = 1.0;
+pub const LOOP_FREQUENCY: f64 = 1.0;
 /// Relative standard deviation of a point without `uncertainty`.
 pub const DEFAULT_RELATIVE_UNCERTAINTY: f64 = 0.05;
 /// Standard deviation of a curve's magnitude without `uncertainty`, dB.

@@ -82,16 +82,23 @@ const TYPICAL_START: &[(&str, f64)] = &[
 /// whose validation range is wider.
 const DECADES: f64 = 3.0;
 
-/// The parameter set as a TOML table with every section present (`[losses]` included).
+/// The parameter set as a TOML table with every section present (`[losses]` and
+/// `[second_stage]` included, which are left out when at their defaults).
 fn full_table(p: &ValveParams) -> Result<Table, CalibrateError> {
     let mut t = Table::try_from(p).map_err(|e| CalibrateError::Request {
         message: format!("cannot serialise the parameters: {e}"),
     })?;
-    if !t.contains_key("losses") {
-        let l = Table::try_from(&p.losses).map_err(|e| CalibrateError::Request {
-            message: format!("cannot serialise [losses]: {e}"),
-        })?;
-        t.insert("losses".into(), Value::Table(l));
+    let sections = [
+        ("losses", Table::try_from(&p.losses)),
+        ("second_stage", Table::try_from(&p.second_stage)),
+    ];
+    for (name, table) in sections {
+        if !t.contains_key(name) {
+            let l = table.map_err(|e| CalibrateError::Request {
+                message: format!("cannot serialise [{name}]: {e}"),
+            })?;
+            t.insert(name.into(), Value::Table(l));
+        }
     }
     Ok(t)
 }

@@ -61,6 +61,10 @@ enum Command {
     /// Fit the valve model to a prototype's measurements and predict the rest.
     #[command(allow_negative_numbers = true)]
     Calibrate(Box<cmd::calibrate::Args>),
+    /// Tolerance study: which manufacturing and assembly tolerance explains a prototype
+    /// (scrambled-Sobol Monte Carlo on the nonlinear model).
+    #[command(allow_negative_numbers = true)]
+    Tolerance(Box<cmd::tolerance::Args>),
     /// Lumped vortex valves (Appendix A): compare, characteristic, calibrate.
     Vortex(cmd::vortex::Args),
     /// Merge the shard files of a sharded trade-off grid into one file.
@@ -93,6 +97,7 @@ fn main() -> std::process::ExitCode {
         Command::Merge(a) => cmd::merge::run(&a),
         Command::Fit(a) => cmd::fit::run(&a),
         Command::Calibrate(a) => cmd::calibrate::run(&a),
+        Command::Tolerance(a) => cmd::tolerance::run_tolerance(&a),
         Command::Vortex(a) => cmd::vortex::run(&a),
         Command::Datasheet(a) => cmd::datasheet::run(&a),
         Command::Fmu(a) => cmd::fmu::run(&a),

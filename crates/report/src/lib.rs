@@ -31,6 +31,7 @@ pub mod options;
 pub mod plot;
 pub mod prototype;
 pub mod study;
+pub mod tolerance;
 pub mod transfer;
 pub mod write;
 

@@ -12,6 +12,7 @@ pub mod optimize;
 pub mod params;
 pub mod report;
 pub mod stiffness;
+pub mod tolerance;
 pub mod tradeoff;
 pub mod valve;
 pub mod vortex;

@@ -205,15 +205,24 @@ impl StateSpace {
     /// −3 dB bandwidth (relative to the 1 Hz gain) and −90° frequency, by bisection on
     /// the exact frequency response between 1 Hz and 10 kHz.
     pub fn bandwidth(&self) -> Result<crate::response::Bandwidth, ValveError> {
+        let (_, zeros, poles) = self.zpk()?;
+        let negative = self.dc_gain()? < 0.0;
+        let phase = |f: f64| Ok(self.phase_of(&zeros, &poles, negative, f) + 90.0);
+        Ok(crate::response::Bandwidth {
+            low_frequency_gain: self.response(1.0)?.0,
+            bandwidth_3db_hz: self.bandwidth_3db_hz()?,
+            phase_90_hz: bisect(&phase, 1.0, 1e4)?,
+        })
+    }
+
+    /// Only the −3 dB bandwidth (relative to the 1 Hz gain), by bisection on the exact
+    /// magnitude between 1 Hz and 10 kHz: no factorisation, a few hundred transfer
+    /// evaluations (e.g. the guess of a nonlinear bandwidth search).
+    pub fn bandwidth_3db_hz(&self) -> Result<f64, ValveError> {
         let g0 = self.response(1.0)?.0;
         let level = 10f64.powf(-3.0 / 20.0);
         let mag = |f: f64| self.response(f).map(|r| r.0 / g0 - level);
-        let phase = |f: f64| self.unwrapped_phase(f).map(|p| p + 90.0);
-        Ok(crate::response::Bandwidth {
-            low_frequency_gain: g0,
-            bandwidth_3db_hz: bisect(&mag, 1.0, 1e4)?,
-            phase_90_hz: bisect(&phase, 1.0, 1e4)?,
-        })
+        bisect(&mag, 1.0, 1e4)
     }
 
     /// Phase with the delay, continuous from DC, degrees: `H(jw) = H(0) prod(1 - jw/z) /
@@ -221,17 +230,28 @@ impl StateSpace {
     /// `1 - jw/q` never crosses the negative real axis for a non-imaginary `q`).
     pub fn unwrapped_phase(&self, f: f64) -> Result<f64, ValveError> {
         let (_, zeros, poles) = self.zpk()?;
+        Ok(self.phase_of(&zeros, &poles, self.dc_gain()? < 0.0, f))
+    }
+
+    /// [`Self::unwrapped_phase`] from the factored form (computed once by the caller).
+    fn phase_of(
+        &self,
+        zeros: &[Complex<f64>],
+        poles: &[Complex<f64>],
+        negative: bool,
+        f: f64,
+    ) -> f64 {
         let w = 2.0 * PI * f;
         let jw = Complex::new(0.0, w);
         let one = Complex::new(1.0, 0.0);
-        let mut ph = if self.dc_gain()? < 0.0 { 180.0 } else { 0.0 };
-        for z in &zeros {
+        let mut ph = if negative { 180.0 } else { 0.0 };
+        for z in zeros {
             ph += (one - jw / z).arg().to_degrees();
         }
-        for p in &poles {
+        for p in poles {
             ph -= (one - jw / p).arg().to_degrees();
         }
-        Ok(ph - 360.0 * f * self.delay)
+        ph - 360.0 * f * self.delay
     }
 }
 

@@ -200,6 +200,97 @@ pub fn bandwidths_3db_stepped(
         .collect()
 }
 
+/// Widest bracket a guided search grows to: from the guess by this factor at each side.
+const NEAR_SPAN: f64 = 8.0;
+
+/// The −3 dB bandwidth found from a guess (e.g. the linearisation's): the reference gain
+/// at 1 Hz as [`bandwidth_3db_stepped`] takes it, then a bracket grown geometrically from
+/// the guess (a first step of 5 %, each further one twice the last in log-frequency, at
+/// most ×[`NEAR_SPAN`] each way, within 1 Hz to 1 kHz) and
+/// refined to `tol_hz` by the same false-position iteration. Each frequency fits one
+/// settled period (the sweep fits two; the 1 Hz reference settles one period, the sweep
+/// three), which gives the same gain to the integrator's tolerance. It simulates 4 to 8 sines
+/// where the coarse sweep simulates 9 to 16, so a Monte-Carlo study affords it per
+/// sample. It finds the crossing next to the guess: where the gain crosses −3 dB more
+/// than once (a resonance peak above −3 dB after a dip), that may not be the first one,
+/// which [`bandwidth_3db_stepped`] reports; the two agree wherever the gain falls through
+/// −3 dB once.
+pub fn bandwidth_3db_near(
+    model: &ValveModel,
+    cfg: &SteppedSine,
+    guess_hz: f64,
+    tol_hz: f64,
+) -> Result<(f64, SolverStats), ValveError> {
+    if !(guess_hz.is_finite() && guess_hz > 0.0) {
+        return Err(ValveError::BadInput {
+            message: format!("bandwidth guess {guess_hz} Hz must be finite and > 0"),
+        });
+    }
+    let stats = Cell::new(SolverStats::default());
+    // One fitted period per frequency: the fit of the fundamental over a whole period of
+    // the settled (periodic) response is the fit over two, to the integrator's tolerance.
+    let one_period = SteppedSine {
+        measure_cycles: 1.0,
+        ..*cfg
+    };
+    let point = |x: f64| {
+        sine_point(model, &one_period, x).map(|(g, _, st)| {
+            let mut s = stats.get();
+            s += st;
+            stats.set(s);
+            g
+        })
+    };
+    // The 1 Hz reference also settles for one period only: the valve's slowest time
+    // constant is milliseconds (the settling floor `min_settle` is 10 of them), so the
+    // two further periods the sweep settles there change its gain only by the
+    // integrator's tolerance, and they are the longest simulation of the search.
+    let reference = SteppedSine {
+        settle_cycles: 0.0,
+        ..one_period
+    };
+    let g0 = sine_point(model, &reference, 1.0).map(|(g, _, st)| {
+        stats.set(st);
+        g
+    })?;
+    let level = |x: f64| point(x).map(|g| g / g0 - MINUS_3DB);
+    let (lo_end, hi_end) = (
+        (guess_hz / NEAR_SPAN).max(1.0),
+        (guess_hz * NEAR_SPAN).min(1000.0),
+    );
+    let mut a = guess_hz.clamp(lo_end, hi_end);
+    let mut ga = level(a)?;
+    // Above the level: step up in frequency; below it: step down. The first step is
+    // 5 % (a good guess is bracketed at once, and the bracket is narrow); each further
+    // step doubles the last in log-frequency.
+    let mut step = 1.05f64.ln();
+    let up = ga > 0.0;
+    loop {
+        let b = (a * if up { step.exp() } else { (-step).exp() }).clamp(lo_end, hi_end);
+        if (b - a).abs() <= f64::EPSILON * a {
+            return Err(ValveError::Response {
+                message: format!(
+                    "no -3 dB crossing between {lo_end:.4} and {hi_end:.4} Hz (within x{NEAR_SPAN} of the guess {guess_hz:.4} Hz; the gain there is {:.3} of the 1 Hz gain)",
+                    ga + MINUS_3DB
+                ),
+            });
+        }
+        let gb = level(b)?;
+        if ga * gb <= 0.0 {
+            let (lo, hi, glo, ghi) = if a < b {
+                (a, b, ga, gb)
+            } else {
+                (b, a, gb, ga)
+            };
+            let bw = refine(lo, hi, glo, ghi, tol_hz, &level)?;
+            return Ok((bw, stats.get()));
+        }
+        a = b;
+        ga = gb;
+        step *= 2.0;
+    }
+}
+
 /// The −3 dB bandwidth with the coarse sweep simulated `batch` frequencies at a time.
 fn bandwidth_3db(
     model: &ValveModel,
@@ -332,6 +423,33 @@ mod tests {
             .unwrap();
             let (early, _) = bandwidth_3db_stepped_with_stats(&m, &cfg, 16, 0.05).unwrap();
             assert_eq!(early.to_bits(), full.to_bits(), "{early} vs {full} Hz");
+        }
+    }
+
+    /// The guided search finds the coarse sweep's crossing to within both tolerances,
+    /// from the linearisation's guess and from guesses 40 % off on either side, at 70 and
+    /// 140 bar, with fewer sine simulations than the sweep (the statistics count them).
+    #[test]
+    fn guided_search_finds_the_sweeps_crossing_with_fewer_simulations() {
+        for (bar, volts) in [(140.0, 30.0), (70.0, 22.5)] {
+            let set = format!("operating.supply_pressure={}", bar * 1e5);
+            let m = ValveModel::new(&load(&Source::Default, &[set.as_str()]).unwrap()).unwrap();
+            let cfg = SteppedSine::new(volts);
+            let (swept, st_sweep) = bandwidth_3db_stepped_with_stats(&m, &cfg, 16, 1e-3).unwrap();
+            let linear = crate::linear::analyse(&m)
+                .unwrap()
+                .bandwidth
+                .bandwidth_3db_hz;
+            for (k, guess) in [linear, 0.6 * swept, 1.4 * swept].into_iter().enumerate() {
+                let (near, st) = bandwidth_3db_near(&m, &cfg, guess, 1e-3).unwrap();
+                assert!(
+                    (near - swept).abs() < 2e-3,
+                    "{bar} bar: guess {guess} Hz gives {near} Hz, the sweep {swept} Hz"
+                );
+                if k == 0 {
+                    assert!(st.steps < st_sweep.steps, "{st:?} vs {st_sweep:?}");
+                }
+            }
         }
     }
 }

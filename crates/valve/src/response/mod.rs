@@ -20,8 +20,8 @@ pub mod sine;
 pub mod step;
 
 pub use bandwidth::{
-    bandwidth_3db_stepped, bandwidth_3db_stepped_with_stats, bandwidth_interpolated,
-    bandwidth_stepped, bandwidths_3db_stepped,
+    bandwidth_3db_near, bandwidth_3db_stepped, bandwidth_3db_stepped_with_stats,
+    bandwidth_interpolated, bandwidth_stepped, bandwidths_3db_stepped,
 };
 pub use bode::{BodeCurve, Method, bode_curve, sweep_frequencies};
 pub use chirp::{ChirpConfig, SpectralPoint, chirp, welch_h1};
