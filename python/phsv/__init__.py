@@ -24,6 +24,10 @@ Design
     the same grid on a Dask cluster (one task per row), both writing the HDF5 file
     ``phsv tradeoff --grid`` writes; :func:`read_grid`; :class:`Grid`.
 
+Tolerances
+    :func:`tolerance` — a Monte-Carlo tolerance study (``phsv tolerance``) in this
+    process or on a Dask cluster (one task per chunk of samples), bit-identical.
+
 Vortex valves
     :func:`vortex_compare` (Appendix A).
 
@@ -46,6 +50,7 @@ from ._phsv import (
     vortex_compare,
 )
 from .grid import Grid, read_grid, sweep, tradeoff_grid
+from .tolerance import tolerance, tolerance_json
 from .valve import STATE_UNITS, linear, simulate
 
 __all__ = [
@@ -64,6 +69,8 @@ __all__ = [
     "step",
     "stiffness",
     "sweep",
+    "tolerance",
+    "tolerance_json",
     "tradeoff_grid",
     "vortex_compare",
 ]

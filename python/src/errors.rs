@@ -11,6 +11,7 @@ use phsv_jet::JetError;
 use phsv_params::ParamError;
 use phsv_report::ReportError;
 use phsv_sweep::SweepError;
+use phsv_tolerance::ToleranceError;
 use phsv_valve::ValveError;
 use phsv_vortex::VortexError;
 use pyo3::PyErr;
@@ -42,6 +43,8 @@ pub enum Error {
     Report(ReportError),
     /// File layer.
     Io(IoError),
+    /// Tolerance studies.
+    Tolerance(ToleranceError),
     /// A bad argument found by the bindings themselves.
     Value(String),
     /// Already a Python exception.
@@ -66,6 +69,7 @@ from!(
     Vortex(VortexError),
     Report(ReportError),
     Io(IoError),
+    Tolerance(ToleranceError),
     Py(PyErr)
 );
 
@@ -186,6 +190,13 @@ impl From<Error> for PyErr {
             Error::Vortex(e) => vortex(&e),
             Error::Report(e) => report(&e),
             Error::Io(e) => io(&e),
+            Error::Tolerance(e) => match e {
+                ToleranceError::Params(p) => params(&p),
+                ToleranceError::Nominal(_) | ToleranceError::Checkpoint { .. } => {
+                    PyRuntimeError::new_err(e.to_string())
+                }
+                _ => PyValueError::new_err(e.to_string()),
+            },
             Error::Value(m) => PyValueError::new_err(m),
             Error::Py(e) => e,
         }

@@ -22,6 +22,7 @@ mod errors;
 mod fit;
 mod grid;
 mod params;
+mod tolerance;
 mod valve;
 mod vortex;
 
@@ -50,5 +51,9 @@ fn _phsv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(grid::grid_gather, m)?)?;
     m.add_function(wrap_pyfunction!(grid::grid_read, m)?)?;
     m.add_function(wrap_pyfunction!(vortex::vortex_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::tolerance_info, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::tolerance_chunk, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::tolerance_summary, m)?)?;
+    m.add_function(wrap_pyfunction!(tolerance::tolerance_local, m)?)?;
     Ok(())
 }

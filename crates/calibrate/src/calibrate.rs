@@ -45,6 +45,39 @@ pub use crate::results::{
     MechanismReport, PointResult, SolverReport, Summary,
 };
 
+/// The extrapolation check's fit set: the ids of every point and curve above the lowest
+/// supply pressure of the file (fit on the highest pressures, predict the lowest: the
+/// extrapolation a user of a calibrated model makes). Refused when the file has one
+/// supply pressure only.
+pub fn extrapolation_fit_on(m: &Measurements) -> Result<Vec<String>, CalibrateError> {
+    let pressures = m
+        .points
+        .iter()
+        .map(|p| p.supply_pressure_pa)
+        .chain(m.curves.iter().map(|c| c.supply_pressure_pa));
+    let lowest = pressures.clone().fold(f64::INFINITY, f64::min);
+    let highest = pressures.fold(f64::NEG_INFINITY, f64::max);
+    if highest.partial_cmp(&lowest) != Some(std::cmp::Ordering::Greater) {
+        return Err(CalibrateError::Request {
+            message: format!(
+                "--extrapolate: every measurement of {} is at one supply pressure ({lowest} Pa); extrapolation needs at least two",
+                m.file.display()
+            ),
+        });
+    }
+    Ok(m.points
+        .iter()
+        .filter(|p| p.supply_pressure_pa > lowest)
+        .map(|p| p.id.clone())
+        .chain(
+            m.curves
+                .iter()
+                .filter(|c| c.supply_pressure_pa > lowest)
+                .map(|c| c.id.clone()),
+        )
+        .collect())
+}
+
 /// Which points and curves the fit uses.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct FitSet {
@@ -428,6 +461,20 @@ pub fn calibrate(
             message: format!(
                 "{} free parameters ({fitted}) on {n_res} fitted residuals: the fit is underdetermined; free at most {n_res} keys or fit on more measurements",
                 resolved.free.len()
+            ),
+        });
+    }
+    // Leave-one-out fits each fold to the other points: with no more of them than free
+    // parameters a fold passes through its points exactly and its prediction of the one
+    // left out ranks nothing.
+    if request.leave_one_out && set.curves.is_empty() && set.points.len() <= resolved.free.len() + 1
+    {
+        return Err(CalibrateError::Request {
+            message: format!(
+                "--leave-one-out: each fold would fit {} point(s) with {} free parameter(s) ({fitted}); it needs more points per fold than free parameters: fit on at least {} points, or free fewer keys",
+                set.points.len().saturating_sub(1),
+                resolved.free.len(),
+                resolved.free.len() + 2
             ),
         });
     }

@@ -207,3 +207,37 @@ fn prototypes_are_predicted_within_ten_percent_from_two_points() {
         }
     }
 }
+
+/// The extrapolation check fits every point above the lowest supply pressure (PVP1: the
+/// 140 and 100 bar points), and leave-one-out is refused where a fold would have no
+/// more points than free parameters (two points, two parameters: each fold would pass
+/// through its one point).
+#[test]
+fn extrapolation_split_and_leave_one_out_needs_more_points_than_parameters() {
+    let file = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/measurements/pvp1.toml");
+    let m = phsv_calibrate::Measurements::read(&file).unwrap();
+    let ids = phsv_calibrate::calibrate::extrapolation_fit_on(&m).unwrap();
+    assert_eq!(
+        ids,
+        [
+            "bw-140bar-22.5V",
+            "bw-100bar-22.5V",
+            "bw-140bar-3V",
+            "step-140bar-30V"
+        ]
+    );
+    let req = Request {
+        mechanism: Some("back-pressure+damping-ratio".into()),
+        fit_on: Some(vec!["bw-140bar-22.5V".into(), "bw-70bar-22.5V".into()]),
+        leave_one_out: true,
+        ..Request::default()
+    };
+    let e = calibrate(&preset(&[]), &m, &req, &|_, _| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("each fold would fit 1 point(s) with 2 free parameter(s)"),
+        "{e}"
+    );
+}

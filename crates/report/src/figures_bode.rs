@@ -8,7 +8,8 @@
 use crate::ReportError;
 use crate::plot::{self, Axes, Reference, Series};
 use phsv_valve::ValveModel;
-use phsv_valve::response::{BodePoint, SteppedSine, stepped_sine};
+use phsv_valve::response::bandwidth::crossing;
+use phsv_valve::response::{BodePoint, MINUS_3DB, SteppedSine, stepped_sine};
 
 type Result<T> = std::result::Result<T, ReportError>;
 
@@ -111,17 +112,6 @@ pub fn phase_without_delay(p: &[BodePoint], delay_s: f64) -> Vec<f64> {
         .collect()
 }
 
-/// First frequency where `y` falls through `level`, interpolated in log frequency.
-pub fn crossing(f: &[f64], y: &[f64], level: f64) -> Option<f64> {
-    f.windows(2).zip(y.windows(2)).find_map(|(fw, yw)| {
-        let (a, b) = (yw[0] - level, yw[1] - level);
-        (a >= 0.0 && b < 0.0).then(|| {
-            let t = a / (a - b);
-            (fw[0].ln() + t * (fw[1].ln() - fw[0].ln())).exp()
-        })
-    })
-}
-
 fn hz(v: f64) -> String {
     if v >= 100.0 {
         format!("{v:.0} Hz")
@@ -145,7 +135,11 @@ pub fn bode(title: &str, traces: &[BodeTrace], o: &BodeOptions) -> Result<String
         } else {
             phase_without_delay(&t.points, o.delay_s)
         };
-        let f3 = t.bandwidth_3db_hz.or_else(|| crossing(&f, &db, -3.0));
+        let f3 = t.bandwidth_3db_hz.or_else(|| {
+            let g0 = t.points.first().map_or(f64::NAN, |q| q.magnitude);
+            let ratio: Vec<f64> = t.points.iter().map(|q| q.magnitude / g0).collect();
+            crossing(&f, &ratio, MINUS_3DB)
+        });
         let f90 = match (o.include_delay, t.phase_90_with_delay_hz) {
             (true, Some(v)) => Some(v),
             _ => crossing(&f, &phase, -90.0),
@@ -266,14 +260,5 @@ mod tests {
         // A pure 2 ms delay is −0.72° at 1 Hz: removed, nothing is left.
         let ph = phase_without_delay(&pts, 2e-3);
         assert!(ph.iter().all(|v| v.abs() < 1e-12), "{ph:?}");
-    }
-
-    #[test]
-    fn crossings_interpolate_in_log_frequency() {
-        let f = [10.0, 100.0];
-        let y = [0.0, -6.0];
-        let c = crossing(&f, &y, -3.0).unwrap();
-        assert!((c - 10f64.powf(1.5)).abs() < 1e-9);
-        assert!(crossing(&f, &[0.0, -1.0], -3.0).is_none());
     }
 }

@@ -67,12 +67,20 @@ pub fn histogram(study: &Study, samples: &[Sample], k: usize) -> Result<(String,
     }
     outline.push((hi * f, 0.0));
     let mut refs = vec![Reference::Vertical(d.nominal * f, "nominal".into())];
+    let (mut left, mut right) = (lo, hi);
     for m in study.measured.iter().filter(|m| m.output == d.output.id) {
         refs.push(Reference::Vertical(
             m.value * f,
-            format!("{} ({:.0} %)", m.prototype, m.percentile),
+            format!("{} ({:.1} %)", m.prototype, m.percentile),
         ));
+        left = left.min(m.value);
+        right = right.max(m.value);
     }
+    // The axis spans the measured points too (a prototype far outside the distribution
+    // is the finding, not something to clip).
+    let pad = 0.03 * (right - left);
+    outline.insert(0, ((left - pad) * f, 0.0));
+    outline.push(((right + pad) * f, 0.0));
     let axes = Axes {
         title: format!(
             "{}: {} of {} feasible samples ({})",

@@ -1,5 +1,5 @@
 //! `phsv calibrate [PARAMS] --measurements FILE [--free k1,k2] [--fit-on id1,id2]
-//! [--leave-one-out] [--compare-mechanisms]`: fit the model to a prototype's
+//! [--leave-one-out] [--extrapolate] [--compare-mechanisms]`: fit the model to a prototype's
 //! measurements, predict the rest, write the calibrated parameter file.
 
 use crate::common::{Common, print_json, progress_bar, write_atomic};
@@ -32,9 +32,14 @@ pub struct Args {
     /// Fit on these point or curve ids only (comma-separated) and predict the others.
     #[arg(long, value_delimiter = ',', value_name = "IDS")]
     pub fit_on: Vec<String>,
-    /// Refit leaving each fitted point out in turn: the honest prediction error.
+    /// Refit leaving each fitted point out in turn: the honest prediction error (refused
+    /// when a fold would have no more points than free parameters).
     #[arg(long)]
     pub leave_one_out: bool,
+    /// Fit on the points above the lowest supply pressure and predict those at it (the
+    /// extrapolation to a lower pressure a calibrated model is used for).
+    #[arg(long, conflicts_with = "fit_on")]
+    pub extrapolate: bool,
     /// Try every loss mechanism (one or two free parameters each) and rank them by
     /// leave-one-out error; without --free, calibrate with the best.
     #[arg(long)]
@@ -88,7 +93,11 @@ pub fn run(a: &Args) -> Result<()> {
         free: a.free.clone(),
         mechanism: a.mechanism.clone(),
         bounds: parse_bounds(&a.bounds)?,
-        fit_on: (!a.fit_on.is_empty()).then(|| a.fit_on.clone()),
+        fit_on: if a.extrapolate {
+            Some(phsv_calibrate::calibrate::extrapolation_fit_on(&m)?)
+        } else {
+            (!a.fit_on.is_empty()).then(|| a.fit_on.clone())
+        },
         leave_one_out: a.leave_one_out,
         compare_mechanisms: a.compare_mechanisms,
         settings: Settings {

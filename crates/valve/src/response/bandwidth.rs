@@ -15,18 +15,26 @@ fn first_crossing(v: &[f64], level: f64) -> Option<usize> {
     (1..v.len()).find(|&k| v[k - 1] >= level && v[k] < level)
 }
 
-/// Crossing by linear interpolation in log-frequency between grid points.
+/// The one interpolation rule of a crossing between sampled points: the first
+/// frequency where `v` falls through `level` (from `>= level` to `< level`), linear in
+/// `v` against log-frequency. The −3 dB crossing is taken on the magnitude ratio re the
+/// first point against [`MINUS_3DB`], wherever it is read (bandwidths, figures).
+pub fn crossing(f: &[f64], v: &[f64], level: f64) -> Option<f64> {
+    let k = first_crossing(v, level)?;
+    let (a, b) = (f[k - 1].ln(), f[k].ln());
+    let s = (level - v[k - 1]) / (v[k] - v[k - 1]);
+    Some((a + s * (b - a)).exp())
+}
+
+/// [`crossing`], or an error naming the range searched.
 fn interpolate_crossing(f: &[f64], v: &[f64], level: f64, what: &str) -> Result<f64, ValveError> {
-    let k = first_crossing(v, level).ok_or_else(|| ValveError::Response {
+    crossing(f, v, level).ok_or_else(|| ValveError::Response {
         message: format!(
             "no {what} crossing between {} and {} Hz",
             f.first().copied().unwrap_or(0.0),
             f.last().copied().unwrap_or(0.0)
         ),
-    })?;
-    let (a, b) = (f[k - 1].ln(), f[k].ln());
-    let s = (level - v[k - 1]) / (v[k] - v[k - 1]);
-    Ok((a + s * (b - a)).exp())
+    })
 }
 
 /// Bandwidth figures read from a response by interpolation between its points.
@@ -451,5 +459,15 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Crossings interpolate linearly against log-frequency: half way down a decade is
+    /// its geometric middle; no fall through the level is no crossing.
+    #[test]
+    fn crossings_interpolate_in_log_frequency() {
+        let f = [10.0, 100.0];
+        let c = crossing(&f, &[0.0, -6.0], -3.0).unwrap();
+        assert!((c - 10f64.powf(1.5)).abs() < 1e-9);
+        assert!(crossing(&f, &[0.0, -1.0], -3.0).is_none());
     }
 }

@@ -62,7 +62,8 @@ pub struct Bandwidth {
     pub phase_90_hz: f64,
 }
 
-pub(crate) const MINUS_3DB: f64 = 0.707_945_784_384_137_9; // 10^(-3/20)
+/// The −3 dB level as a magnitude ratio, `10^(−3/20)`.
+pub const MINUS_3DB: f64 = 0.707_945_784_384_137_9;
 
 /// Unwrap phases (rad) along increasing frequency.
 pub(crate) fn unwrap(ph: &mut [f64]) {
