@@ -31,6 +31,9 @@ pub struct Request {
     pub leave_one_out: bool,
     /// Try every candidate mechanism and rank them by leave-one-out error.
     pub compare_mechanisms: bool,
+    /// Allow `bounds` beyond the physical ranges (`--allow-unphysical`; the result says
+    /// so).
+    pub allow_unphysical: bool,
     /// Solver settings.
     pub settings: Settings,
 }
@@ -140,7 +143,13 @@ pub(crate) fn resolve_mechanism(
         .knobs
         .iter()
         .map(|k| {
-            let mut f = keys::resolve(&base, k.key, Some((k.lower, k.upper)), None)?;
+            let mut f = keys::resolve(
+                &base,
+                k.key,
+                Some((k.lower, k.upper)),
+                None,
+                crate::physical::Bounds::Search,
+            )?;
             f.start = k.start;
             Ok(f)
         })
@@ -158,6 +167,7 @@ fn resolve_custom(
     m: &Measurements,
     keys_given: &[(String, Option<usize>)],
     bounds: &[(String, f64, f64)],
+    mode: crate::physical::Bounds,
 ) -> Result<Resolved, CalibrateError> {
     let file = m.file.display().to_string();
     let mut free = Vec::new();
@@ -179,7 +189,13 @@ fn resolve_custom(
                     .find(|(k, ..)| k == key)
                     .map(|(_, lo, hi, _)| (*lo, *hi))
             });
-        free.push(keys::resolve(p, key, b, line.map(|l| (file.as_str(), l)))?);
+        free.push(keys::resolve(
+            p,
+            key,
+            b,
+            line.map(|l| (file.as_str(), l)),
+            mode,
+        )?);
     }
     for (k, ..) in bounds {
         if !keys_given.iter().any(|(g, _)| g == k) {
@@ -337,6 +353,11 @@ pub fn calibrate(
             ),
         });
     }
+    let bounds_mode = if request.allow_unphysical {
+        crate::physical::Bounds::Unphysical
+    } else {
+        crate::physical::Bounds::Given
+    };
     let done = AtomicUsize::new(0);
     let n_free_est = request.free.len().max(m.free.len()).max(1);
     let folds = if request.leave_one_out || request.compare_mechanisms {
@@ -397,7 +418,10 @@ pub fn calibrate(
     if !request.free.is_empty() {
         let given: Vec<(String, Option<usize>)> =
             request.free.iter().map(|k| (k.clone(), None)).collect();
-        chosen = Some((resolve_custom(params, m, &given, &request.bounds)?, None));
+        chosen = Some((
+            resolve_custom(params, m, &given, &request.bounds, bounds_mode)?,
+            None,
+        ));
     }
     if request.compare_mechanisms {
         let rows = compare(params, m, &set, &request.settings, &tick);
@@ -422,7 +446,10 @@ pub fn calibrate(
     if chosen.is_none() && !m.free.is_empty() {
         let given: Vec<(String, Option<usize>)> =
             m.free.iter().map(|(k, l)| (k.clone(), Some(*l))).collect();
-        chosen = Some((resolve_custom(params, m, &given, &request.bounds)?, None));
+        chosen = Some((
+            resolve_custom(params, m, &given, &request.bounds, bounds_mode)?,
+            None,
+        ));
     }
     let Some((resolved, warm)) = chosen else {
         return Err(CalibrateError::Request {
@@ -607,6 +634,16 @@ pub fn calibrate(
             .iter()
             .map(|f| (f.key.clone(), [f.lower, f.upper]))
             .collect(),
+        at_bounds: free
+            .iter()
+            .zip(&values)
+            .filter(|(f, v)| {
+                let tol = 1e-6 * (f.upper - f.lower);
+                (**v - f.lower).abs() <= tol || (f.upper - **v).abs() <= tol
+            })
+            .map(|(f, _)| f.key.clone())
+            .collect(),
+        unphysical_bounds_allowed: request.allow_unphysical,
         standard_errors,
         correlations,
         identifiability: ident,

@@ -70,12 +70,12 @@ impl FreeParameter {
 /// mechanism (documented beside each field of `[losses]`).
 const TYPICAL_START: &[(&str, f64)] = &[
     ("losses.supply_orifice_area", 2e-8),
-    ("losses.supply_laminar_resistance", 1e12),
+    ("losses.supply_laminar_resistance", 1e10),
     ("losses.return_orifice_area", 2e-8),
-    ("losses.return_laminar_resistance", 1e12),
+    ("losses.return_laminar_resistance", 1e10),
     ("losses.spool_viscous_friction", 1.0),
     ("losses.spool_coulomb_friction", 0.5),
-    ("losses.spool_leakage_conductance", 1e-13),
+    ("losses.spool_leakage_conductance", 1e-15),
 ];
 
 /// Default search span around the start, decades each way, for positive parameters
@@ -239,6 +239,7 @@ pub fn resolve(
     key: &str,
     given: Option<(f64, f64)>,
     origin: Option<(&str, usize)>,
+    mode: crate::physical::Bounds,
 ) -> Result<FreeParameter, CalibrateError> {
     let fail = |message: String| match origin {
         Some((file, line)) => CalibrateError::File {
@@ -323,6 +324,34 @@ pub fn resolve(
             (lo, (start + span).min(vhi))
         }
     };
+    // The physical range (crate::physical): a search range is narrowed to it, given
+    // bounds must lie inside it unless unphysical values are allowed.
+    let (lower, upper) = match (crate::physical::range(p, key), mode) {
+        (Some(ph), crate::physical::Bounds::Given) if given.is_some() => {
+            if lower < ph.lower || upper > ph.upper {
+                return Err(fail(format!(
+                    "bounds [{lower:e}, {upper:e}] leave its physical range [{:e}, {:e}] {} ({}; {}): narrow them, or pass --allow-unphysical (the report then says so)",
+                    ph.lower, ph.upper, ph.unit, ph.why, ph.source
+                )));
+            }
+            (lower, upper)
+        }
+        (Some(ph), crate::physical::Bounds::Unphysical) if given.is_some() => {
+            let _ = ph;
+            (lower, upper)
+        }
+        (Some(ph), _) => {
+            let (lo, hi) = (lower.max(ph.lower), upper.min(ph.upper));
+            if !(lo <= start && start <= hi) {
+                return Err(fail(format!(
+                    "starts at {start:e}, outside its physical range [{:e}, {:e}] {} ({}; {}): set it inside with --set {key}=VALUE, or give bounds with --allow-unphysical",
+                    ph.lower, ph.upper, ph.unit, ph.why, ph.source
+                )));
+            }
+            (lo, hi)
+        }
+        (None, _) => (lower, upper),
+    };
     let coordinate = if lower > 0.0 && upper / lower >= 100.0 {
         Coordinate::Log
     } else {
@@ -388,24 +417,84 @@ mod tests {
     #[test]
     fn free_parameters_take_their_bounds_from_the_validation_layer() {
         let p = ValveParams::default();
-        let f = resolve(&p, "deflector.damping", None, None).unwrap();
+        let f = resolve(
+            &p,
+            "deflector.damping",
+            None,
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap();
         assert_eq!((f.start, f.coordinate), (1.0, Coordinate::Log));
         assert!((f.lower - 1e-3).abs() < 1e-15 && (f.upper - 1e3).abs() < 1e-9);
-        let f = resolve(&p, "losses.flow_recovery_efficiency", None, None).unwrap();
+        let f = resolve(
+            &p,
+            "losses.flow_recovery_efficiency",
+            None,
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap();
         assert!(f.upper <= 1.0 && f.lower > 0.0);
-        let f = resolve(&p, "losses.supply_laminar_resistance", None, None).unwrap();
-        assert_eq!(f.start.to_bits(), 1e12f64.to_bits());
+        let f = resolve(
+            &p,
+            "losses.supply_laminar_resistance",
+            None,
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap();
+        assert_eq!(f.start.to_bits(), 1e10f64.to_bits());
+        // ... inside the physical range (1e8 to 1e11 Pa s/m^3).
+        assert!(f.upper <= 1e11 && f.lower >= 1e8, "{f:?}");
         let e = resolve(
             &p,
             "losses.flow_recovery_efficiency",
             Some((0.5, 2.0)),
             None,
+            crate::physical::Bounds::Given,
         )
         .unwrap_err();
         assert!(e.to_string().contains("allowed range"), "{e}");
-        let e = resolve(&p, "spool.mass", Some((1.0, 2.0)), None).unwrap_err();
+        let e = resolve(
+            &p,
+            "spool.mass",
+            Some((1.0, 2.0)),
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("outside the bounds"), "{e}");
-        let e = resolve(&p, "hysteresis.alpha", None, None).unwrap_err();
+        let e = resolve(
+            &p,
+            "hysteresis.alpha",
+            None,
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("no range"), "{e}");
+        // Given bounds beyond the physical range: refused, unless allowed.
+        let e = resolve(
+            &p,
+            "operating.return_pressure",
+            Some((1e5, 60e5)),
+            None,
+            crate::physical::Bounds::Given,
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("physical range [1e5, 1e6] Pa"),
+            "{e}"
+        );
+        let f = resolve(
+            &p,
+            "operating.return_pressure",
+            Some((1e5, 60e5)),
+            None,
+            crate::physical::Bounds::Unphysical,
+        )
+        .unwrap();
+        assert!((f.upper - 60e5).abs() < 1e-6);
     }
 }

@@ -43,6 +43,7 @@ pub mod keys;
 pub mod lsq;
 pub mod measurements;
 pub mod mechanism;
+pub mod physical;
 pub mod results;
 
 pub use calibrate::{Calibration, Request, calibrate, calibrated_toml};

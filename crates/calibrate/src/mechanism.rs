@@ -48,19 +48,19 @@ const fn knob(key: &'static str, start: f64, lower: f64, upper: f64) -> Knob {
     }
 }
 
-const SUPPLY_ORIFICE: Knob = knob("losses.supply_orifice_area", 2e-8, 1e-10, 1e-5);
-const SUPPLY_LAMINAR: Knob = knob("losses.supply_laminar_resistance", 1e12, 1e9, 1e15);
-const RETURN_ORIFICE: Knob = knob("losses.return_orifice_area", 2e-8, 1e-10, 1e-5);
-const RETURN_LAMINAR: Knob = knob("losses.return_laminar_resistance", 1e12, 1e9, 1e15);
-const RECOVERY: Knob = knob("losses.flow_recovery_efficiency", 0.9, 0.2, 1.0);
-/// Upper bound 20 N: with `coulomb_velocity = 1e-4` m/s and the 4.4 g spool the friction
-/// rate `F_c / (v_c m_s)` stays below the tractability limit of 1e8 1/s (50 N would not).
-const COULOMB: Knob = knob("losses.spool_coulomb_friction", 0.5, 1e-3, 20.0);
-const VISCOUS: Knob = knob("losses.spool_viscous_friction", 1.0, 1e-2, 1e3);
-const LEAKAGE: Knob = knob("losses.spool_leakage_conductance", 1e-13, 1e-16, 1e-10);
-const DAMPING_RATIO: Knob = knob("deflector.damping", 1.0, 0.1, 5.0);
-const BACK_PRESSURE: Knob = knob("operating.return_pressure", 5e5, 0.0, 60e5);
-const DISCHARGE: Knob = knob("first_stage.discharge_coefficient", 0.78, 0.4, 1.0);
+// Search ranges: inside the physical ranges of `crate::physical::TABLE` (which a
+// calibration narrows every range to in any case).
+const SUPPLY_ORIFICE: Knob = knob("losses.supply_orifice_area", 2e-8, 2e-9, 1e-5);
+const SUPPLY_LAMINAR: Knob = knob("losses.supply_laminar_resistance", 1e10, 1e8, 1e11);
+const RETURN_ORIFICE: Knob = knob("losses.return_orifice_area", 2e-8, 2e-9, 1e-5);
+const RETURN_LAMINAR: Knob = knob("losses.return_laminar_resistance", 1e10, 1e8, 1e11);
+const RECOVERY: Knob = knob("losses.flow_recovery_efficiency", 0.9, 0.5, 1.0);
+const COULOMB: Knob = knob("losses.spool_coulomb_friction", 0.1, 1e-3, 1.0);
+const VISCOUS: Knob = knob("losses.spool_viscous_friction", 1.0, 1e-2, 10.0);
+const LEAKAGE: Knob = knob("losses.spool_leakage_conductance", 1e-15, 1e-17, 1e-14);
+const DAMPING_RATIO: Knob = knob("deflector.damping", 0.7, 0.01, 1.0);
+const BACK_PRESSURE: Knob = knob("operating.return_pressure", 5e5, 1e5, 10e5);
+const DISCHARGE: Knob = knob("first_stage.discharge_coefficient", 0.78, 0.6, 0.9);
 
 fn m(name: &str, description: &str, settings: &[(&str, &str)], knobs: &[Knob]) -> Mechanism {
     Mechanism {

@@ -180,6 +180,12 @@ pub struct Calibration {
     pub start: BTreeMap<String, f64>,
     /// Search bounds, key → [lower, upper].
     pub bounds: BTreeMap<String, [f64; 2]>,
+    /// The keys whose fitted value ends on a search bound (within 1e-6 of its width):
+    /// the data would move it further; its standard error does not describe it.
+    pub at_bounds: Vec<String>,
+    /// Whether the bounds were allowed beyond the physical ranges (`--allow-unphysical`);
+    /// the fitted values may then be no bench's.
+    pub unphysical_bounds_allowed: bool,
     /// Standard errors, key → value (null when the direction is undetermined); from the
     /// points' standard deviations (`uncertainty`, or 5 % of the value).
     pub standard_errors: BTreeMap<String, Option<f64>>,

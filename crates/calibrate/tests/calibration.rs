@@ -41,12 +41,13 @@ fn request(free: &[&str]) -> Request {
     }
 }
 
-/// One free parameter: a laminar supply resistance of 3e12 Pa s/m^3 is recovered to
-/// 0.5 % from two -3 dB frequencies, starting from the typical 1e12; the fitted points
-/// then match to 0.01 Hz and the third (predicted) too.
+/// One free parameter: a laminar supply resistance of 8e10 Pa s/m^3 (3 bar at the jet's
+/// flow, inside its physical range) is recovered to 0.5 % from two -3 dB frequencies,
+/// starting from the typical 1e10; the fitted points then match to 0.01 Hz and the
+/// third (predicted) too.
 #[test]
 fn recovers_a_supply_restriction() {
-    let truth = preset(&["losses.supply_laminar_resistance=3e12"]);
+    let truth = preset(&["losses.supply_laminar_resistance=8e10"]);
     let m = synthetic(&truth, &[(140.0, 22.5), (70.0, 22.5), (100.0, 22.5)]);
     let req = Request {
         fit_on: Some(vec!["bw-140bar-22.5V".into(), "bw-70bar-22.5V".into()]),
@@ -54,11 +55,13 @@ fn recovers_a_supply_restriction() {
     };
     let c = calibrate(&preset(&[]), &m, &req, &|_, _| {}).unwrap();
     let r = c.parameters["losses.supply_laminar_resistance"];
-    assert!((r - 3e12).abs() < 0.005 * 3e12, "{r:e} ({})", c.solver.stop);
+    assert!((r - 8e10).abs() < 0.005 * 8e10, "{r:e} ({})", c.solver.stop);
     assert!(c.identifiability.identifiable);
+    // Determined, but weakly: with the file's 5 % point uncertainty a 3 bar drop moves
+    // the -3 dB frequencies by less than their standard deviation.
     assert!(
         c.standard_errors["losses.supply_laminar_resistance"]
-            .is_some_and(|s| s > 0.0 && s < 0.5 * r)
+            .is_some_and(|s| s > 0.0 && s.is_finite())
     );
     for p in &c.points {
         assert!(
@@ -69,7 +72,7 @@ fn recovers_a_supply_restriction() {
             p.measured
         );
         assert!(
-            p.uncalibrated > p.measured + 1.0,
+            p.uncalibrated > p.measured + 0.05,
             "{}: the restriction slows the valve",
             p.id
         );
@@ -92,7 +95,7 @@ fn recovers_two_parameters_and_cross_validates() {
     let truth = preset(&[
         ratio,
         "deflector.damping=0.7",
-        "operating.return_pressure=25e5",
+        "operating.return_pressure=8e5",
     ]);
     let m = synthetic(
         &truth,
@@ -108,7 +111,7 @@ fn recovers_two_parameters_and_cross_validates() {
         c.parameters["deflector.damping"],
     );
     assert!(
-        (pr - 25e5).abs() < 0.02 * 25e5 && (z - 0.7).abs() < 0.02 * 0.7,
+        (pr - 8e5).abs() < 0.02 * 8e5 && (z - 0.7).abs() < 0.02 * 0.7,
         "{pr:e} {z} ({})",
         c.solver.stop
     );
@@ -164,14 +167,19 @@ fn an_unidentifiable_direction_is_named() {
     assert!((c.points[0].calibrated - c.points[0].measured).abs() < 0.05);
 }
 
-/// The target on the shipped prototypes: calibrated on two points (140 and
-/// 70 bar at 22.5 V) with two free parameters (a return back pressure, and `c_d` read
-/// as a damping ratio, the mechanism `--compare-mechanisms` ranks first on all three),
-/// the points not fitted on are predicted within 10 % mean absolute error; the two fitted
-/// points are matched (two equations, two unknowns: to 0.1 %); the uncalibrated model is
-/// the preset the file names (the thesis model, no `[losses]`).
+/// The shipped prototypes calibrated as a test engineer can defend it: on two points
+/// (140 and 70 bar at 22.5 V) with the mechanism that once won with unphysical values (a
+/// return back pressure, `c_d` read as a damping ratio), now searched inside the
+/// physical ranges of `phsv_calibrate::physical` (1-10 bar; a ratio of at most 1). Every
+/// fitted value lies inside its physical range, a value that ends on a bound is listed
+/// as such, and the predictions are reported beside the uncalibrated model's (the thesis
+/// model of the preset the file names). Inside the physical ranges this mechanism does
+/// not match PVP1's 16 Hz at 70 bar (the back pressure ends on its 10 bar bound and the
+/// fitted points stay 41 % off; PVP2 predicts 3.9 % against 2.8 % uncalibrated): the
+/// finding `phsv tolerance` places outside the manufacturing envelope, and no assertion
+/// here pretends otherwise.
 #[test]
-fn prototypes_are_predicted_within_ten_percent_from_two_points() {
+fn prototypes_calibrate_inside_physical_ranges() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/measurements");
     for file in ["pvp1.toml", "pvp2.toml", "mark2.toml"] {
         let m = Measurements::read(&root.join(file)).unwrap();
@@ -189,20 +197,23 @@ fn prototypes_are_predicted_within_ten_percent_from_two_points() {
         let s = &c.summary;
         assert_eq!(s.fit_points, 2, "{file}");
         assert!(s.predicted_points >= 2, "{file}");
-        assert!(s.fit_mean_abs_error_percent.unwrap() < 0.1, "{file}: {s:?}");
-        let pred = s.prediction_mean_abs_error_percent.unwrap();
-        assert!(
-            pred < 10.0,
-            "{file}: predicted {pred:.2} % ({:?})",
-            c.parameters
-        );
-        assert_eq!(c.mechanism.free.len(), 2);
-        assert!(c.identifiability.identifiable, "{file}");
+        assert!(s.prediction_mean_abs_error_percent.is_some());
+        assert!(s.uncalibrated_prediction_mean_abs_error_percent.is_some());
+        let q = &c.calibrated_params;
         for (k, v) in &c.parameters {
-            let [lo, hi] = c.bounds[k];
+            let r = phsv_calibrate::physical::range(q, k).unwrap();
             assert!(
-                *v > lo && *v < hi,
-                "{file}: {k} = {v} on its bound [{lo}, {hi}]"
+                (r.lower..=r.upper).contains(v),
+                "{file}: {k} = {v} outside [{}, {}]",
+                r.lower,
+                r.upper
+            );
+            let [lo, hi] = c.bounds[k];
+            let on = (*v - lo).abs() <= 1e-6 * (hi - lo) || (hi - *v).abs() <= 1e-6 * (hi - lo);
+            assert_eq!(
+                on,
+                c.at_bounds.contains(k),
+                "{file}: {k} = {v} in [{lo}, {hi}]"
             );
         }
     }

@@ -16,8 +16,15 @@ pub struct Args {
     #[command(flatten)]
     pub common: Common,
     /// The measurements file (TOML: `[[point]]` and `[[curve]]` tables).
-    #[arg(long, value_name = "FILE")]
-    pub measurements: PathBuf,
+    #[arg(long, value_name = "FILE", required_unless_present = "list_free")]
+    pub measurements: Option<PathBuf>,
+    /// Print the physical range of every parameter a calibration may free (key, range,
+    /// unit, why, source) and exit.
+    #[arg(long)]
+    pub list_free: bool,
+    /// Allow `--bounds` beyond the physical ranges (the report then says so).
+    #[arg(long)]
+    pub allow_unphysical: bool,
     /// Parameters to fit, dotted keys, comma-separated (e.g.
     /// `losses.supply_laminar_resistance,deflector.damping`).
     #[arg(long, value_delimiter = ',', value_name = "KEYS")]
@@ -74,6 +81,41 @@ fn parse_bounds(b: &[String]) -> Result<Vec<(String, f64, f64)>> {
         .collect()
 }
 
+/// `--list-free`: the physical ranges of `phsv_calibrate::physical`.
+fn list_free(a: &Args) -> Result<()> {
+    let given = [
+        ("--measurements", a.measurements.is_some()),
+        ("--free", !a.free.is_empty()),
+        ("--mechanism", a.mechanism.is_some()),
+        ("--bounds", !a.bounds.is_empty()),
+        ("--fit-on", !a.fit_on.is_empty()),
+        ("--leave-one-out", a.leave_one_out),
+        ("--extrapolate", a.extrapolate),
+        ("--compare-mechanisms", a.compare_mechanisms),
+        ("--allow-unphysical", a.allow_unphysical),
+    ];
+    if let Some((name, _)) = given.iter().find(|(_, on)| *on) {
+        bail!("{name} has no effect with --list-free (it lists the ranges and exits)");
+    }
+    let table = phsv_calibrate::physical::TABLE;
+    if a.common.json {
+        return print_json(&serde_json::json!({ "physical_ranges": table }));
+    }
+    println!(
+        "Physical ranges of the parameters a calibration frees (SI; `deflector.damping` when read as a ratio):"
+    );
+    for r in table {
+        println!(
+            "  {:36} [{:.3e}, {:.3e}] {:18} {}  ({})",
+            r.key, r.lower, r.upper, r.unit, r.why, r.source
+        );
+    }
+    println!(
+        "Any other numeric key is bounded by its validation range; --bounds beyond a physical range needs --allow-unphysical."
+    );
+    Ok(())
+}
+
 /// Run `phsv calibrate`.
 pub fn run(a: &Args) -> Result<()> {
     if a.max_iterations == 0 || a.max_iterations > 1000 {
@@ -82,7 +124,13 @@ pub fn run(a: &Args) -> Result<()> {
             a.max_iterations
         );
     }
-    let m = Measurements::read(&a.measurements)?;
+    if a.list_free {
+        return list_free(a);
+    }
+    let Some(file) = &a.measurements else {
+        bail!("--measurements FILE is required (or --list-free)");
+    };
+    let m = Measurements::read(file)?;
     // Without --preset or a file, the preset the prototype was built to (if named).
     let mut common = a.common.clone();
     if common.preset.is_none() && common.file.is_none() {
@@ -99,6 +147,7 @@ pub fn run(a: &Args) -> Result<()> {
             (!a.fit_on.is_empty()).then(|| a.fit_on.clone())
         },
         leave_one_out: a.leave_one_out,
+        allow_unphysical: a.allow_unphysical,
         compare_mechanisms: a.compare_mechanisms,
         settings: Settings {
             max_iterations: a.max_iterations,

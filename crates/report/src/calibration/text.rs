@@ -23,7 +23,24 @@ pub fn text(c: &Calibration) -> String {
             None => " (not determined)".into(),
         };
         let start = c.start.get(k).copied().unwrap_or(f64::NAN);
-        s.push_str(&format!("  {k} = {v:.4e}{se}   (start {start:.3e})\n"));
+        let [lo, hi] = c.bounds.get(k).copied().unwrap_or([f64::NAN; 2]);
+        let on = if c.at_bounds.contains(k) {
+            "  ON A BOUND"
+        } else {
+            ""
+        };
+        s.push_str(&format!(
+            "  {k} = {v:.4e}{se}   (start {start:.3e}, bounds [{lo:.3e}, {hi:.3e}]){on}\n"
+        ));
+    }
+    if !c.at_bounds.is_empty() {
+        s.push_str(&format!(
+            "  ends on a bound: {} (the data would move it further; its standard error does not describe it)\n",
+            c.at_bounds.join(", ")
+        ));
+    }
+    if c.unphysical_bounds_allowed {
+        s.push_str("  bounds beyond the physical ranges were allowed (--allow-unphysical): the fitted values may be no test bench's\n");
     }
     if c.parameters.len() > 1 {
         s.push_str("  correlations:");
