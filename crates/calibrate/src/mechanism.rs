@@ -58,7 +58,7 @@ const RECOVERY: Knob = knob("losses.flow_recovery_efficiency", 0.9, 0.5, 1.0);
 const COULOMB: Knob = knob("losses.spool_coulomb_friction", 0.1, 1e-3, 1.0);
 const VISCOUS: Knob = knob("losses.spool_viscous_friction", 1.0, 1e-2, 10.0);
 const LEAKAGE: Knob = knob("losses.spool_leakage_conductance", 1e-15, 1e-17, 1e-14);
-const DAMPING_RATIO: Knob = knob("deflector.damping", 0.7, 0.01, 1.0);
+const DAMPING_RATIO: Knob = knob("deflector.damping", 0.7, 0.1, 1.0);
 const BACK_PRESSURE: Knob = knob("operating.return_pressure", 5e5, 1e5, 10e5);
 const DISCHARGE: Knob = knob("first_stage.discharge_coefficient", 0.78, 0.6, 0.9);
 

@@ -70,10 +70,10 @@ pub const TABLE: &[PhysicalRange] = &[
     ),
     r(
         "deflector.damping",
-        0.01,
+        0.1,
         1.0,
         "1 (damping ratio)",
-        "read as a damping ratio: a fluid-damped cantilever is at most critically damped",
+        "read as a damping ratio: a deflector moving in oil between jet and receivers is neither lightly (< 0.1) nor over-damped (> 1)",
         "Table 3-6 (c_d = 1), THESIS-NOTES (the ratio reading)",
     ),
     r(

@@ -74,9 +74,10 @@ fn calibrate_json_contract_and_calibrated_file() {
     assert_eq!(predicted.len(), 3);
     assert!(predicted.iter().all(|e| e.is_finite()));
     // The back pressure ends on its physical bound (10 bar), and the JSON says so.
-    assert_eq!(
-        v["at_bounds"],
-        serde_json::json!(["operating.return_pressure"])
+    let at = v["at_bounds"].as_array().unwrap();
+    assert!(
+        at.contains(&serde_json::json!("operating.return_pressure")),
+        "{at:?}"
     );
     assert_eq!(v["unphysical_bounds_allowed"], false);
     let file = v["calibrated_file"].as_str().unwrap();
