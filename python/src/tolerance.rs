@@ -9,7 +9,7 @@ use crate::errors::{Result, value};
 use crate::params;
 use phsv_calibrate::Measurements;
 use phsv_params::ValveParams;
-use phsv_tolerance::checkpoint::{NoCheckpoint, fingerprint, from_line, to_line};
+use phsv_tolerance::checkpoint::{NoCheckpoint, from_line, to_line};
 use phsv_tolerance::{Evaluator, Settings, Spec, Study, outputs_with, run, summarise};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -54,13 +54,12 @@ pub fn tolerance_info<'py>(
     seed: u64,
     measurements: Vec<PathBuf>,
 ) -> Result<Bound<'py, PyAny>> {
-    let (p, _, ev) = setup(py, params, spec_text, spec_file, seed, &measurements)?;
-    let toml = toml::to_string(&p).map_err(|e| value(e.to_string()))?;
+    let (_, _, ev) = setup(py, params, spec_text, spec_file, seed, &measurements)?;
     let info = serde_json::json!({
         "outputs": ev.outputs().iter().map(|o| o.id.clone()).collect::<Vec<_>>(),
         "parameters": ev.spec().tolerances.iter().map(|t| t.key.clone()).collect::<Vec<_>>(),
         "nominal": ev.nominal(),
-        "fingerprint": fingerprint(&[spec_text, &toml, &format!("{:?}", ev.outputs()), &seed.to_string()]),
+        "fingerprint": ev.fingerprint(spec_text, seed),
     });
     crate::convert::json(py, &info)
 }

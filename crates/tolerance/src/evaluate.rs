@@ -97,6 +97,19 @@ impl Evaluator {
         Ok(ev)
     }
 
+    /// The study's identity for checkpoints and distributed runs: the specification's
+    /// text, the base parameters, the outputs and the seed (see
+    /// [`crate::checkpoint::fingerprint`]).
+    pub fn fingerprint(&self, spec_text: &str, seed: u64) -> String {
+        let params = toml::to_string(&self.base).unwrap_or_default();
+        crate::checkpoint::fingerprint(&[
+            spec_text,
+            &params,
+            &format!("{:?}", self.outputs),
+            &seed.to_string(),
+        ])
+    }
+
     /// The nominal valve's outputs.
     pub fn nominal(&self) -> &[f64] {
         &self.nominal

@@ -133,36 +133,6 @@ pub struct Infeasible {
     pub values: Vec<f64>,
 }
 
-/// Integrator statistics of the study.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Solver {
-    /// Accepted steps.
-    pub steps: usize,
-    /// Rejected steps.
-    pub error_test_failures: usize,
-    /// Newton iterations.
-    pub newton_iterations: usize,
-    /// Right-hand sides.
-    pub rhs_evaluations: usize,
-    /// Jacobians.
-    pub jacobian_evaluations: usize,
-    /// LU factorisations.
-    pub jacobian_setups: usize,
-}
-
-impl From<SolverStats> for Solver {
-    fn from(s: SolverStats) -> Self {
-        Self {
-            steps: s.steps,
-            error_test_failures: s.error_test_failures,
-            newton_iterations: s.newton_iterations,
-            rhs_evaluations: s.rhs_evaluations,
-            jacobian_evaluations: s.jacobian_evaluations,
-            jacobian_setups: s.jacobian_setups,
-        }
-    }
-}
-
 /// Everything a study found (what `phsv tolerance --json` prints).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Study {
@@ -197,7 +167,7 @@ pub struct Study {
     /// The most probable combination behind each prototype.
     pub explanations: Vec<Explanation>,
     /// Integrator statistics summed over every sample.
-    pub solver: Solver,
+    pub solver: SolverStats,
 }
 
 /// The outputs of a study: the specification's, then every measured point's that is
@@ -394,7 +364,7 @@ pub fn summarise(
         surrogate: surr,
         measured: placed,
         explanations,
-        solver: stats.into(),
+        solver: stats,
     }
 }
 

@@ -5,7 +5,6 @@
 use crate::common::{Common, print_json, progress_bar, write_atomic};
 use anyhow::{Context, Result};
 use phsv_calibrate::Measurements;
-use phsv_tolerance::checkpoint::fingerprint;
 use phsv_tolerance::{Evaluator, FileCheckpoint, Settings, Spec, outputs_with, run};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -73,13 +72,11 @@ pub fn run_tolerance(a: &Args) -> Result<()> {
         Some(f) => f.parent().map(Path::to_path_buf).unwrap_or_default(),
         None => PathBuf::from("."),
     };
-    let ev = Evaluator::new(&spec, &p, base_dir, outputs.clone(), settings.seed)?;
+    let ev = Evaluator::new(&spec, &p, base_dir, outputs, settings.seed)?;
 
     let out = &common.out;
     std::fs::create_dir_all(out).with_context(|| format!("--out {}", out.display()))?;
-    let params_toml = toml::to_string(&p)?;
-    let print = format!("{outputs:?}");
-    let fp = fingerprint(&[&text, &params_toml, &print, &settings.seed.to_string()]);
+    let fp = ev.fingerprint(&text, settings.seed);
     let mut checkpoint = FileCheckpoint::new(&out.join("tolerance.partial.txt"), fp);
     for w in &warnings {
         eprintln!("warning: {w}");
