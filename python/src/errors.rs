@@ -126,7 +126,9 @@ fn valve(e: &ValveError) -> PyErr {
             PyValueError::new_err(e.to_string())
         }
         ValveError::Solver { .. } => SolverError::new_err(e.to_string()),
-        ValveError::Response { .. } => PyRuntimeError::new_err(e.to_string()),
+        ValveError::Response { .. } | ValveError::NoRest { .. } => {
+            PyRuntimeError::new_err(e.to_string())
+        }
     }
 }
 

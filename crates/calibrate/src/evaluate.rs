@@ -71,6 +71,11 @@ pub enum Experiment {
         /// Frequency, Hz.
         frequency: f64,
     },
+    /// The rest state at zero demand: `[null bias]`.
+    Rest {
+        /// Supply pressure, Pa.
+        pressure: f64,
+    },
     /// A curve (index into the measurements' curves): its model values.
     Curve(usize),
 }
@@ -142,6 +147,7 @@ impl Plan {
                     },
                     usize::from(p.quantity == Quantity::Stroke),
                 ),
+                Quantity::NullBias => (Experiment::Rest { pressure }, 0),
             };
             let k = find(e, &mut experiments);
             if let (1, Experiment::Frequency { phase, .. }) = (out, &mut experiments[k]) {
@@ -197,6 +203,7 @@ pub fn run(e: &Experiment, p: &ValveParams, m: &Measurements) -> Result<Vec<f64>
             let s = step(&model_at(p, pressure)?, amplitude, duration)?;
             Ok(vec![s.steady_state, s.time_constant])
         }
+        Experiment::Rest { pressure } => Ok(vec![model_at(p, pressure)?.null_state()[idx::XS]]),
         Experiment::Loop {
             pressure,
             amplitude,
@@ -226,7 +233,10 @@ pub fn run(e: &Experiment, p: &ValveParams, m: &Measurements) -> Result<Vec<f64>
                         initial: None,
                         max_steps: 5_000_000,
                     };
-                    Ok(simulate(&model, &input, &opts)?.component(idx::XS))
+                    // From rest, as a bench records a step.
+                    let rest = model.null_state()[idx::XS];
+                    let tr = simulate(&model, &input, &opts)?;
+                    Ok(tr.states.iter().map(|s| s[idx::XS] - rest).collect())
                 }
             }
         }

@@ -550,6 +550,11 @@ const MIN_RESTRICTION_AREA: f64 = 1e-12;
 /// restriction at all; below it the restriction's flow `2 dP / R` overflows.
 const MIN_LAMINAR_RESISTANCE: f64 = 1e3;
 
+/// Largest second-stage body offset, m: the spool strokes of the thesis are 0.2 mm
+/// (Mark-1 at 30 V) and 0.24 mm (Mark-2), so an offset past 0.1 mm leaves no usable
+/// stroke on one side.
+const MAX_BODY_OFFSET: f64 = 1e-4;
+
 impl ValveParams {
     /// The ranges the validation enforces on the numeric keys of this (valid) parameter set (the
     /// keys it checks: those of sections switched off, e.g. `hysteresis.alpha` with
@@ -624,6 +629,36 @@ impl ValveParams {
             OffOr(1e-20, 1e-6),
             "m^3/(s Pa), 0 = none",
         )?;
+        // Past x0 the jet's edge passes the slot's edge with the deflector unstressed: a
+        // misassembly, not a tolerance.
+        let x0 = self.first_stage.initial_width();
+        check(
+            "losses.deflector_offset",
+            l.deflector_offset,
+            Closed(-x0, x0),
+            "m, |delta| <= x0 = (J_w - S_w)/2 (Eq 68)",
+        )?;
+        check(
+            "losses.second_stage_offset",
+            l.second_stage_offset,
+            Closed(-MAX_BODY_OFFSET, MAX_BODY_OFFSET),
+            "m, within the spool's stroke",
+        )?;
+        check(
+            "losses.null_compensation",
+            l.null_compensation,
+            Closed(0.0, 1.0),
+            "-, the share of the null bias removed, 0 = none",
+        )?;
+        if l.null_compensation > 0.0 && l.second_stage_offset != 0.0 {
+            return Err(ParamError::BadValue {
+                key: "losses.second_stage_offset".into(),
+                message: format!(
+                    "= {} m with losses.null_compensation = {}: the compensation solves the offset; give one of them",
+                    l.second_stage_offset, l.null_compensation
+                ),
+            });
+        }
         Ok(())
     }
 }

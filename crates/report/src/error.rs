@@ -24,6 +24,9 @@ pub enum ReportError {
     /// The calibration to measurements failed.
     #[error(transparent)]
     Calibrate(#[from] phsv_calibrate::CalibrateError),
+    /// The tolerance study failed.
+    #[error(transparent)]
+    Tolerance(#[from] phsv_tolerance::ToleranceError),
     /// A file could not be written or read.
     #[error(transparent)]
     Io(#[from] phsv_io::IoError),

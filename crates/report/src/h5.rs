@@ -368,6 +368,9 @@ pub fn render(s: &Study) -> Result<Vec<u8>, ReportError> {
     if let Some(c) = &s.calibration {
         crate::calibration::h5(&mut w, c);
     }
+    if let Some(t) = &s.tolerance {
+        crate::tolerance::h5(&mut w, t);
+    }
     if let Some(c) = &s.cfd {
         cfd_map(&mut w, c);
     }

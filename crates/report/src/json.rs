@@ -100,6 +100,9 @@ pub fn summary(s: &Study, figures: usize) -> Result<Value, serde_json::Error> {
     if let Some(c) = &s.calibration {
         v["calibration"] = crate::calibration::summary(c);
     }
+    if let Some(t) = &s.tolerance {
+        v["tolerance"] = serde_json::to_value(&t.study)?;
+    }
     v["datasheet"] = crate::datasheet::json(&s.datasheet);
     if let Some(c) = &s.cfd {
         v["cfd_map"] = c.json();

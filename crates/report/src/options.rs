@@ -45,6 +45,8 @@ pub struct Options {
     pub measured: Option<MeasuredLoop>,
     /// Measurements to calibrate to, if any (`phsv report --measurements`).
     pub calibration: Option<crate::calibration::CalibrationOptions>,
+    /// A tolerance study of the valve, if asked for (`phsv report --tolerance-spec`).
+    pub tolerance: Option<crate::tolerance::ToleranceOptions>,
 }
 
 impl Default for Options {
@@ -62,6 +64,7 @@ impl Default for Options {
             stroke_levels_mm: vec![0.1, 0.2, 0.5, 1.0, 2.0],
             measured: None,
             calibration: None,
+            tolerance: None,
         }
     }
 }

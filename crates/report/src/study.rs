@@ -136,6 +136,8 @@ pub struct Study {
     pub fit: Option<MeasuredFit>,
     /// The calibration to measured prototypes, if asked for.
     pub calibration: Option<crate::calibration::CalibrationSection>,
+    /// The tolerance study, if asked for.
+    pub tolerance: Option<crate::tolerance::ToleranceSection>,
     /// The virtual ISO 10770-1 test bench (issue 16).
     pub datasheet: phsv_valve::datasheet::Datasheet,
     /// The OpenFOAM map against the linear law, when the map is of this first stage.
@@ -145,7 +147,7 @@ pub struct Study {
 }
 
 /// Names of the sections, in the order [`Study::run`] computes them.
-pub const SECTIONS: [&str; 12] = [
+pub const SECTIONS: [&str; 13] = [
     "parameters",
     "stiffness",
     "flow force",
@@ -158,6 +160,7 @@ pub const SECTIONS: [&str; 12] = [
     "datasheet",
     "CFD map",
     "calibration",
+    "tolerance study",
 ];
 
 impl Study {
@@ -238,6 +241,13 @@ impl Study {
             }
             None => None,
         };
+        let tolerance = match &options.tolerance {
+            Some(t) => {
+                progress(SECTIONS[12]);
+                Some(crate::tolerance::section(model, t)?)
+            }
+            None => None,
+        };
         Ok(Self {
             source: source.to_string(),
             params: p,
@@ -253,6 +263,7 @@ impl Study {
             comparison,
             fit,
             calibration,
+            tolerance,
             datasheet,
             cfd,
             options: options.clone(),

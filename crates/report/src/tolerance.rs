@@ -27,9 +27,11 @@ pub fn slug(id: &str) -> String {
         .collect()
 }
 
-/// Display scale of an SI unit: (factor, unit) for axis labels.
-fn display(unit: &str) -> (f64, &'static str) {
+/// Display scale of an SI unit for values up to `size` in magnitude: (factor, unit) for
+/// axis labels and tables (displacements below 0.1 mm in µm).
+fn display(unit: &str, size: f64) -> (f64, &'static str) {
     match unit {
+        "m" if size < 1e-4 => (1e6, "um"),
         "m" => (1e3, "mm"),
         "s" => (1e3, "ms"),
         "Hz" => (1.0, "Hz"),
@@ -57,7 +59,7 @@ pub fn histogram(study: &Study, samples: &[Sample], k: usize) -> Result<(String,
     }
     let n = y.len().max(1) as f64;
     let density: Vec<f64> = counts.iter().map(|c| c / (n * width)).collect();
-    let (f, unit) = display(&d.unit);
+    let (f, unit) = display(&d.unit, d.min.abs().max(d.max.abs()));
     let mut outline = Vec::with_capacity(2 * nb + 2);
     outline.push((lo * f, 0.0));
     for (b, dens) in density.iter().enumerate() {
@@ -223,4 +225,266 @@ pub fn files(study: &Study, samples: &[Sample]) -> Result<Vec<(String, Vec<u8>)>
     }
     push("tolerance-samples", None, &samples_table(study, samples))?;
     Ok(out)
+}
+
+/// What `phsv report --tolerance-spec` asks for: a tolerance study of the report's valve.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ToleranceOptions {
+    /// The specification file (`data/tolerances/mark1.toml`).
+    pub spec: std::path::PathBuf,
+    /// Samples drawn.
+    pub samples: u64,
+    /// Seed of the scrambled Sobol points.
+    pub seed: u64,
+    /// Measurements files whose points are placed in the distributions.
+    pub measurements: Vec<std::path::PathBuf>,
+}
+
+/// The tolerance study of a report: its summary and every sample.
+#[derive(Debug, Clone)]
+pub struct ToleranceSection {
+    /// The summary (as `phsv tolerance` writes it to `tolerance.json`).
+    pub study: Study,
+    /// Every sample.
+    pub samples: Vec<Sample>,
+}
+
+/// Run the study of `o` on `model`'s parameters (no checkpoint: a report's studies are
+/// small; `phsv tolerance` resumes large ones).
+pub fn section(model: &phsv_valve::ValveModel, o: &ToleranceOptions) -> Result<ToleranceSection> {
+    let fail = |e: phsv_tolerance::ToleranceError| {
+        ReportError::from(e).case(format!("tolerance study {}", o.spec.display()))
+    };
+    let p = model.params();
+    let spec = phsv_tolerance::Spec::read(&o.spec, p).map_err(fail)?;
+    let measured = o
+        .measurements
+        .iter()
+        .map(|f| phsv_calibrate::Measurements::read(f))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let outputs = phsv_tolerance::outputs_with(&spec, &measured);
+    let ev = phsv_tolerance::Evaluator::new(&spec, p, ".".into(), outputs, o.seed).map_err(fail)?;
+    let settings = phsv_tolerance::Settings::new(o.samples, o.seed).map_err(fail)?;
+    let (study, samples) = phsv_tolerance::run(
+        &ev,
+        settings,
+        &measured,
+        &mut phsv_tolerance::NoCheckpoint,
+        &|_, _| {},
+    )
+    .map_err(fail)?;
+    Ok(ToleranceSection { study, samples })
+}
+
+/// A value in the display unit of its SI unit for values up to `size`.
+fn shown(unit: &str, size: f64, v: f64) -> String {
+    let (f, u) = display(unit, size);
+    if u.is_empty() {
+        format!("{v:.4e}")
+    } else {
+        format!("{:.4} {u}", v * f)
+    }
+}
+
+/// The report's section: what varied, each output's percentiles with their Monte-Carlo
+/// errors and histogram, the sensitivity chart, where each measured point lies, and the
+/// closest sampled combination behind each prototype.
+pub fn html(h: &mut crate::html::Html, s: &ToleranceSection) -> Result<()> {
+    let st = &s.study;
+    h.section(
+        "tolerance",
+        &format!("Tolerance study: {} ({} samples)", st.spec, st.samples),
+    );
+    h.p(&format!(
+        "Scrambled Sobol samples (seed {}) of the {} tolerances of {} on the nonlinear model: {} feasible, {} infeasible (counted by the stage that failed, never dropped: {}). Percentiles carry their Monte-Carlo standard error (order statistics); sensitivities are the first-order and total Sobol indices of a quadratic surrogate (its R² per output below).",
+        st.seed,
+        st.parameters.len(),
+        st.spec_file,
+        st.feasible,
+        st.infeasible,
+        if st.infeasible_by_reason.is_empty() {
+            "none".to_string()
+        } else {
+            st.infeasible_by_reason
+                .iter()
+                .map(|(r, n)| format!("{r}: {n}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    ));
+    let rows: Vec<Vec<String>> = st
+        .parameters
+        .iter()
+        .map(|t| {
+            vec![
+                t.key.clone(),
+                t.distribution.to_string(),
+                t.unit.clone(),
+                t.source.clone(),
+            ]
+        })
+        .collect();
+    h.table(&["parameter", "distribution (SI)", "unit", "source"], &rows);
+    let mut rows = Vec::new();
+    for d in &st.outputs {
+        let p = &st.percentiles[&d.output.id];
+        let size = d.min.abs().max(d.max.abs());
+        let at = |pc: f64| {
+            p.iter()
+                .find(|q| q.percent.to_bits() == pc.to_bits())
+                .map_or("-".into(), |q| {
+                    format!(
+                        "{} ± {}",
+                        shown(&d.unit, size, q.value),
+                        shown(&d.unit, size, q.standard_error)
+                    )
+                })
+        };
+        // No indices with fewer samples than the regression has terms.
+        let top: Vec<String> = {
+            let mut ix: Vec<(&String, f64)> = st
+                .sensitivity
+                .get(&d.output.id)
+                .into_iter()
+                .flatten()
+                .map(|(k, i)| (k, i.sobol_total))
+                .collect();
+            ix.sort_by(|a, b| b.1.total_cmp(&a.1));
+            ix.iter()
+                .take(3)
+                .map(|(k, v)| format!("{k} {v:.2}"))
+                .collect()
+        };
+        rows.push(vec![
+            d.output.id.clone(),
+            shown(&d.unit, size, d.nominal),
+            at(5.0),
+            at(50.0),
+            at(95.0),
+            st.surrogate
+                .get(&d.output.id)
+                .map_or("- (too few samples)".into(), |f| {
+                    format!("{:.3}", f.r2_surrogate)
+                }),
+            top.join(", "),
+        ]);
+    }
+    h.table(
+        &[
+            "output",
+            "nominal",
+            "P5",
+            "P50",
+            "P95",
+            "surrogate R²",
+            "largest total Sobol indices",
+        ],
+        &rows,
+    );
+    for k in 0..st.outputs.len() {
+        let (svg, _) = histogram(st, &s.samples, k)?;
+        h.figure(
+            &svg,
+            &format!(
+                "Distribution of {} over the feasible samples, with the nominal valve and the measured prototypes (their percentile in brackets).",
+                st.outputs[k].output.id
+            ),
+        );
+    }
+    if st.sensitivity.is_empty() {
+        h.p("No sensitivity indices: fewer samples than the regression has terms.");
+    } else {
+        let (svg, _) = sensitivity(st)?;
+        h.figure(
+            &svg,
+            "Total Sobol index of every tolerance for every output (quadratic surrogate).",
+        );
+    }
+    if !st.measured.is_empty() {
+        let rows: Vec<Vec<String>> =
+            st.measured
+                .iter()
+                .map(|m| {
+                    let (unit, size) = st.outputs.iter().find(|d| d.output.id == m.output).map_or(
+                        ("", 0.0),
+                        |d| {
+                            (
+                                d.unit.as_str(),
+                                d.min.abs().max(d.max.abs()).max(m.value.abs()),
+                            )
+                        },
+                    );
+                    vec![
+                        m.id.clone(),
+                        shown(unit, size, m.value),
+                        shown(unit, size, m.nominal),
+                        format!("{:.1} ± {:.1}", m.percentile, m.percentile_standard_error),
+                    ]
+                })
+                .collect();
+        h.table(
+            &["measured point", "value", "nominal model", "percentile (%)"],
+            &rows,
+        );
+        for e in &st.explanations {
+            let devs: Vec<String> = e
+                .parameters
+                .iter()
+                .take(3)
+                .map(|d| format!("{} {:+.1} sigma", d.key, d.deviation_sigma))
+                .collect();
+            h.p(&format!(
+                "{}: {} (sample {}, mean squared normalised misfit {:.2} over {} points); its largest deviations from the distributions' centres: {}.",
+                e.prototype,
+                if e.reproduced {
+                    format!(
+                        "{} samples reproduce every point within its uncertainty; the most probable is shown",
+                        e.samples_reproducing
+                    )
+                } else {
+                    "no sample reproduces every point within its uncertainty; the closest is shown".into()
+                },
+                e.sample,
+                e.misfit,
+                e.points.len(),
+                devs.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The study's data in the report's `results.h5`: every sample (`tolerance/samples`) and
+/// each output's percentiles (`tolerance/percentiles`).
+pub fn h5(w: &mut phsv_io::h5::Writer, s: &ToleranceSection) {
+    let t = samples_table(&s.study, &s.samples);
+    let g = "tolerance/samples";
+    w.attr(g, "kind", "table").attr(g, "title", &t.title);
+    for c in &t.columns {
+        w.vector(&format!("{g}/{}", slug(&c.name)), &c.values, &c.unit);
+    }
+    for (id, p) in &s.study.percentiles {
+        let g = format!("tolerance/percentiles/{}", slug(id));
+        let unit = s
+            .study
+            .outputs
+            .iter()
+            .find(|d| &d.output.id == id)
+            .map_or("SI", |d| d.unit.as_str());
+        w.vector(
+            &format!("{g}/percent"),
+            &p.iter().map(|q| q.percent).collect::<Vec<_>>(),
+            "%",
+        )
+        .vector(
+            &format!("{g}/value"),
+            &p.iter().map(|q| q.value).collect::<Vec<_>>(),
+            unit,
+        )
+        .vector(
+            &format!("{g}/standard_error"),
+            &p.iter().map(|q| q.standard_error).collect::<Vec<_>>(),
+            unit,
+        );
+    }
 }

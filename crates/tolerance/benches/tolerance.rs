@@ -1,4 +1,4 @@
-//! The tolerance study of `phsv tolerance`: Mark-1 with its shipped tolerances (15
+//! The tolerance study of `phsv tolerance`: Mark-1 with its shipped tolerances (17
 //! parameters) and the −3 dB frequency at 70, 100 and 140 bar, 22.5 V, per sample. The
 //! issue's target is 10 000 samples x 3 pressures in <= 60 s on 2 cores, i.e. <= 6 ms
 //! a sample; this bench times 256 samples (one checkpoint chunk) and prints the solver

@@ -95,6 +95,16 @@ impl Distribution {
         }
     }
 
+    /// The centre a deviation is measured from: the normal's mean (the nominal value), or
+    /// the uniform's midpoint (which need not be the nominal value: an adjustment that
+    /// lands in `[low, high]` whatever the design's value).
+    pub fn centre(&self) -> f64 {
+        match *self {
+            Distribution::Normal { mean, .. } | Distribution::TruncatedNormal { mean, .. } => mean,
+            Distribution::Uniform { low, high } => 0.5 * (low + high),
+        }
+    }
+
     /// The spread a reader compares tolerances by: the standard deviation of the
     /// untruncated normal, or of the uniform (`(high − low) / √12`).
     pub fn scale(&self) -> f64 {
@@ -103,6 +113,27 @@ impl Distribution {
                 sigma
             }
             Distribution::Uniform { low, high } => (high - low) / 12f64.sqrt(),
+        }
+    }
+}
+
+impl std::fmt::Display for Distribution {
+    /// `normal(mean 1.4000e-4, sigma 1.6700e-6)`, `uniform(0.9000, 1.0000)`, ... (SI).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Distribution::Normal { mean, sigma } => {
+                write!(f, "normal(mean {mean:.4e}, sigma {sigma:.4e})")
+            }
+            Distribution::Uniform { low, high } => write!(f, "uniform({low:.4e}, {high:.4e})"),
+            Distribution::TruncatedNormal {
+                mean,
+                sigma,
+                low,
+                high,
+            } => write!(
+                f,
+                "normal(mean {mean:.4e}, sigma {sigma:.4e}) truncated to [{low:.4e}, {high:.4e}]"
+            ),
         }
     }
 }

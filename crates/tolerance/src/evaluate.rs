@@ -214,6 +214,7 @@ fn same_experiment(a: &Output, b: &Output) -> bool {
         Quantity::Bandwidth3Db | Quantity::Phase90 => 0,
         Quantity::StepSteadyState | Quantity::TimeConstant => 1,
         Quantity::Hysteresis | Quantity::Stroke => 2,
+        Quantity::NullBias => 3,
     };
     // The −3 dB alone is cheaper than with the −90°: share only like with like.
     let same_kind =
@@ -231,7 +232,8 @@ fn figure(q: Quantity, f: &[f64]) -> f64 {
         Quantity::Bandwidth3Db
         | Quantity::StepSteadyState
         | Quantity::Hysteresis
-        | Quantity::Phase90 => f[0],
+        | Quantity::Phase90
+        | Quantity::NullBias => f[0],
         Quantity::TimeConstant | Quantity::Stroke => f[1],
     }
 }
@@ -308,5 +310,9 @@ fn experiment(
             .map_err(|e| why("loop", e))?;
             Ok((vec![l.hysteresis_percent, l.stroke], SolverStats::default()))
         }
+        Quantity::NullBias => Ok((
+            vec![model.null_state()[phsv_valve::idx::XS]],
+            SolverStats::default(),
+        )),
     }
 }

@@ -590,12 +590,24 @@ fn output(t: &Table<'_>) -> Result<Output, ToleranceError> {
             ),
         ));
     }
-    let (amplitude, aline) = t
-        .quantity("amplitude", Some(units::Dimension::Voltage), "V")?
-        .ok_or_else(|| t.err(t.line, "amplitude", "is missing (e.g. \"22.5V\")".into()))?;
-    if amplitude == 0.0 {
-        return Err(t.err(aline, "amplitude", "is 0 V: nothing moves".into()));
-    }
+    let amplitude = t.quantity("amplitude", Some(units::Dimension::Voltage), "V")?;
+    let amplitude = match (quantity, amplitude) {
+        (Quantity::NullBias, None) => 0.0,
+        (Quantity::NullBias, Some((_, line))) => {
+            return Err(t.err(
+                line,
+                "amplitude",
+                format!("has no effect on {q} (the spool at rest at zero demand)"),
+            ));
+        }
+        (_, None) => {
+            return Err(t.err(t.line, "amplitude", "is missing (e.g. \"22.5V\")".into()));
+        }
+        (_, Some((0.0, line))) => {
+            return Err(t.err(line, "amplitude", "is 0 V: nothing moves".into()));
+        }
+        (_, Some((a, _))) => a,
+    };
     let frequency = t.quantity("frequency", Some(units::Dimension::Frequency), "Hz")?;
     let duration = t.quantity("duration", Some(units::Dimension::Time), "s")?;
     let loop_figure = matches!(quantity, Quantity::Hysteresis | Quantity::Stroke);

@@ -96,7 +96,8 @@ pub struct Deviation {
     pub value: f64,
     /// Nominal value, SI.
     pub nominal: f64,
-    /// `(value − nominal) / scale`, the deviation in the tolerance's standard deviations.
+    /// `(value − centre) / scale`: the deviation from the distribution's centre (the
+    /// nominal value, or a uniform's midpoint) in its standard deviations.
     pub deviation_sigma: f64,
 }
 
@@ -412,7 +413,7 @@ fn explain(
             key: t.key.clone(),
             value: x,
             nominal: t.nominal,
-            deviation_sigma: (x - t.nominal) / t.distribution.scale(),
+            deviation_sigma: (x - t.distribution.centre()) / t.distribution.scale(),
         })
         .collect();
     parameters.sort_by(|a, b| b.deviation_sigma.abs().total_cmp(&a.deviation_sigma.abs()));

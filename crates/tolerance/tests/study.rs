@@ -243,3 +243,48 @@ fn infeasible_samples_are_counted_with_their_reason() {
     assert_eq!(study.infeasible_by_reason.values().sum::<u64>(), failed);
     assert_eq!(study.infeasible_samples.len() as u64, failed.min(50));
 }
+
+/// The null bias is measured at rest (no amplitude, which is refused as having no
+/// effect); a deflector misalignment moves it by `k5 delta / k6` uncompensated, by
+/// nothing fully compensated, and leaves the −3 dB where the aligned valve has it.
+#[test]
+fn the_null_bias_follows_the_misalignment_and_the_bandwidth_does_not() {
+    let with_amplitude = Spec::parse(
+        "[[output]]\nquantity = \"null_bias_m\"\nsupply_pressure = \"140bar\"\namplitude = \"1V\"\n[[tolerance]]\nkey = \"losses.deflector_offset\"\ndistribution = \"uniform\"\nhalf_width = \"5um\"\n",
+        "n.toml",
+        &base(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        with_amplitude.starts_with("n.toml:4: `output[0].amplitude`: has no effect on null_bias_m"),
+        "{with_amplitude}"
+    );
+    let text = format!(
+        "{HEAD}[[output]]\nid = \"bias\"\nquantity = \"null_bias_m\"\nsupply_pressure = \"140bar\"\n\
+         [[tolerance]]\nkey = \"losses.deflector_offset\"\ndistribution = \"uniform\"\nhalf_width = \"5um\"\n\
+         [[tolerance]]\nkey = \"losses.null_compensation\"\ndistribution = \"uniform\"\nlow = 0\nhigh = 1\n"
+    );
+    let s = Spec::parse(&text, "n.toml", &base()).unwrap();
+    let ev = Evaluator::new(&s, &base(), ".".into(), outputs_with(&s, &[]), 5).unwrap();
+    let aligned = ev.nominal()[0];
+    let st = *phsv_valve::ValveModel::new(&base()).unwrap().stiffness();
+    for sample in ev.samples(0..8, &|| {}) {
+        assert_eq!(sample.failure, None);
+        let (delta, c) = (sample.values[0], sample.values[1]);
+        // Uncompensated the spool rests at k5 delta / k6 (to the flow force's and the
+        // pressure difference's share, 5 %); the compensation removes the share c.
+        let expected = (1.0 - c) * st.k5 * delta / st.k6;
+        let bias = sample.outputs[1];
+        assert!(
+            (bias - expected).abs() <= 0.05 * (st.k5 * delta / st.k6).abs(),
+            "delta {delta:e} m, c {c}: bias {bias:e} m, expected {expected:e} m"
+        );
+        // The misalignment moves the null, not the dynamics (docs/tolerance.md).
+        assert!(
+            (sample.outputs[0] - aligned).abs() < 0.01 * aligned,
+            "{} against {aligned} Hz",
+            sample.outputs[0]
+        );
+    }
+}

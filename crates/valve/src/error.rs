@@ -50,4 +50,19 @@ pub enum ValveError {
         /// What is missing.
         message: String,
     },
+    /// A misaligned assembly (section 4.3) whose rest state the Newton iteration of
+    /// [`crate::rest`] does not find.
+    #[error(
+        "no rest state at zero demand with losses.deflector_offset = {deflector_offset:e} m and a second-stage offset of {body_offset:e} m: {message} after {iterations} Newton iterations"
+    )]
+    NoRest {
+        /// `delta`, m.
+        deflector_offset: f64,
+        /// `e` at the last iterate, m.
+        body_offset: f64,
+        /// Newton iterations taken.
+        iterations: usize,
+        /// What went wrong.
+        message: String,
+    },
 }

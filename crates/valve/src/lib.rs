@@ -6,6 +6,8 @@
 //! * [`mechanisms`]: loss and tolerance mechanisms of `[losses]` (supply and return
 //!   restrictions, flow recovery, spool friction and leakage, the damping reading), off
 //!   by default.
+//! * [`rest`]: the rest state of a misaligned assembly (deflector and second-stage
+//!   offsets, the null compensation of section 4.3).
 //! * [`simulate`]: integration with diffsol's ESDIRK3(4), TR-BDF2 or BDF (the SDIRK
 //!   methods stepped on fixed-size arrays).
 //! * [`metering`]: the second-stage 4-way spool (load flows, spool flow force with the
@@ -24,6 +26,7 @@ pub mod mechanisms;
 pub mod metering;
 pub mod model;
 pub mod response;
+pub mod rest;
 pub mod simulate;
 pub mod tractable;
 pub mod tradeoff;

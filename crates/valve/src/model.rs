@@ -17,6 +17,10 @@
 //! signed square root (both C1-smoothed, [`phsv_jet::orifice`]), and `V` the demand delayed
 //! by the amplifier, `V(t - tau)`.
 //!
+//! An assembly misalignment (`[losses]`, section 4.3) replaces `x_d` by `x_d + delta` in
+//! the orifices and the flow force, and `x_s` by `x_s + e` in the wire's terms; the
+//! simulations then start from the rest state of [`crate::rest`].
+//!
 //! The spool axis points opposite to the deflector's (section 3.4.2), so in the spool's
 //! axis the wire's force on the spool is `-F_s = -(n4 V + n5 x_d + n6 x_s)`; Eq 126 writes
 //! `+n4 V + n5 x_d - n6 x_s`, which is not consistent with that axis (THESIS-NOTES).
@@ -79,6 +83,13 @@ pub struct ValveModel {
     deflector_damping: f64,
     metering: Metering,
     ports: Ports,
+    /// `delta`, m: the deflector slot's misalignment (`losses.deflector_offset`).
+    deflector_offset: f64,
+    /// `e`, m: the second-stage body's offset, given or solved by the null
+    /// compensation (`losses.second_stage_offset`, `losses.null_compensation`).
+    body_offset: f64,
+    /// The state at rest at zero demand ([`ValveModel::null_state`]).
+    rest: [f64; NSTATES],
 }
 
 impl ValveModel {
@@ -155,9 +166,18 @@ impl ValveModel {
             spool_flow_stiffness,
             metering,
             ports: Ports::of(p),
+            deflector_offset: p.losses.deflector_offset,
+            body_offset: p.losses.second_stage_offset,
+            rest: [0.0; NSTATES],
             params: p.clone(),
         };
         crate::linear::operating::size_for_rated_flow(&mut model)?;
+        model.rest = model.null_point_state();
+        if p.losses.is_misaligned() {
+            let (rest, body_offset) = crate::rest::solve(&mut model)?;
+            model.rest = rest;
+            model.body_offset = body_offset;
+        }
         Ok(model)
     }
 
@@ -332,8 +352,33 @@ impl ValveModel {
         }
     }
 
-    /// The null operating point: everything at rest, both ports at `P_pae`.
+    /// The state at rest at zero demand, where every simulation starts: the null of
+    /// Eq 83 (everything at zero, both ports at `P_pae`) for an aligned assembly; with a
+    /// misalignment (`losses.deflector_offset`, `losses.second_stage_offset`,
+    /// `losses.null_compensation`) the equilibrium the wire and the spool settle to
+    /// ([`crate::rest`]).
     pub fn null_state(&self) -> [f64; NSTATES] {
+        self.rest
+    }
+
+    /// The deflector slot's misalignment `delta`, m (0 for an aligned assembly).
+    pub fn deflector_offset(&self) -> f64 {
+        self.deflector_offset
+    }
+
+    /// The second-stage body's offset `e`, m, in the spool's axis: given, or solved by
+    /// the null compensation.
+    pub fn body_offset(&self) -> f64 {
+        self.body_offset
+    }
+
+    /// Set the second-stage body's offset (the iterations of the null compensation).
+    pub(crate) fn set_body_offset(&mut self, e: f64) {
+        self.body_offset = e;
+    }
+
+    /// The null of Eq 83: everything at zero, both ports at `P_pae`.
+    fn null_point_state(&self) -> [f64; NSTATES] {
         let p = self.null_pressure();
         let mut x = [0.0; NSTATES];
         x[idx::PA] = p;
@@ -341,9 +386,11 @@ impl ValveModel {
         x
     }
 
-    /// First-stage flows (Eqs 67–73) at deflector displacement `xd` and port pressures.
+    /// First-stage flows (Eqs 67–73) at deflector displacement `xd` and port pressures
+    /// (the slot at `xd + delta`).
     pub fn flows(&self, xd: f64, pa: f64, pb: f64) -> Flows {
-        self.orifices.flows(xd, pa, pb, self.supply, self.ret)
+        self.orifices
+            .flows(xd + self.deflector_offset, pa, pb, self.supply, self.ret)
     }
 
     /// Right-hand side `x' = f(x, V, V')` with `V`, `V'` the delayed demand and its rate.
@@ -393,8 +440,11 @@ impl ValveModel {
         let p = &self.params;
         let st = &self.stiffness;
         let [xd, vd, xs, vs, pa, pb, n] = *x;
-        let ((q_a, q_b), friction, g, jet) = self.first_stage_values(xd, vs, pa, pb, ports);
-        let (ff, _) = self.flow_force.eval(xd, jet)?;
+        // The slot's position over the jet and the wire's spool-end position (both the
+        // state itself for an aligned assembly).
+        let (slot, wire) = (xd + self.deflector_offset, xs + self.body_offset);
+        let ((q_a, q_b), friction, g, jet) = self.first_stage_values(slot, vs, pa, pb, ports);
+        let (ff, _) = self.flow_force.eval(slot, jet)?;
         let (ffs, _) = self.metering.spool_force(xs, ports);
         let (leak_a, leak_b) = if g > 0.0 {
             (g * (pa - ports.ret), g * (pb - ports.ret))
@@ -405,14 +455,14 @@ impl ValveModel {
         out[idx::XD] = vd;
         out[idx::VD] = (st.k4 * v
             - st.k5 * xd
-            - st.k6 * xs
+            - st.k6 * wire
             - ff
             - n / self.compliances.k2
             - self.deflector_damping * vd)
             / p.deflector.mass;
         out[idx::XS] = vs;
         out[idx::VS] = (a_s * (pa - pb)
-            - (st.n4 * v + st.n5 * xd + st.n6 * xs)
+            - (st.n4 * v + st.n5 * xd + st.n6 * wire)
             - ffs
             - p.spool.damping * vs
             - friction)
@@ -454,9 +504,9 @@ impl ValveModel {
         })?;
         let p = &self.params;
         let st = &self.stiffness;
-        let (xd, vs, pa, pb, n) = (x[XD], x[VS], x[PA], x[PB], x[N]);
-        let (fl, (_, dfriction), g, jet) = self.first_stage_terms(xd, vs, pa, pb, ports);
-        let (_, dff) = self.flow_force.eval(xd, jet)?;
+        let (slot, vs, pa, pb, n) = (x[XD] + self.deflector_offset, x[VS], x[PA], x[PB], x[N]);
+        let (fl, (_, dfriction), g, jet) = self.first_stage_terms(slot, vs, pa, pb, ports);
+        let (_, dff) = self.flow_force.eval(slot, jet)?;
         let (_, dffs) = self.metering.spool_force(x[XS], ports);
         let a_s = p.spool.area;
         let (md, ms) = (p.deflector.mass, p.spool.mass);

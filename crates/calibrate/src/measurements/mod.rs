@@ -67,17 +67,22 @@ pub enum Quantity {
     /// (default 1 Hz), m.
     #[serde(rename = "stroke_m")]
     Stroke,
+    /// Spool position at rest at zero demand from its metering null, m (the null bias of
+    /// a misaligned assembly, section 4.3); no `amplitude_v`.
+    #[serde(rename = "null_bias_m")]
+    NullBias,
 }
 
 impl Quantity {
     /// Every quantity, in the order of the documentation.
-    pub const ALL: [Quantity; 6] = [
+    pub const ALL: [Quantity; 7] = [
         Quantity::Bandwidth3Db,
         Quantity::Phase90,
         Quantity::StepSteadyState,
         Quantity::TimeConstant,
         Quantity::Hysteresis,
         Quantity::Stroke,
+        Quantity::NullBias,
     ];
 
     /// The name in the file and in JSON.
@@ -89,6 +94,7 @@ impl Quantity {
             Self::TimeConstant => "time_constant_s",
             Self::Hysteresis => "hysteresis_percent",
             Self::Stroke => "stroke_m",
+            Self::NullBias => "null_bias_m",
         }
     }
 
@@ -96,7 +102,7 @@ impl Quantity {
     pub fn si_unit(self) -> &'static str {
         match self {
             Self::Bandwidth3Db | Self::Phase90 => "Hz",
-            Self::StepSteadyState | Self::Stroke => "m",
+            Self::StepSteadyState | Self::Stroke | Self::NullBias => "m",
             Self::TimeConstant => "s",
             Self::Hysteresis => "%",
         }
@@ -106,7 +112,9 @@ impl Quantity {
     pub fn units(self) -> &'static [(&'static str, f64)] {
         match self {
             Self::Bandwidth3Db | Self::Phase90 => &[("Hz", 1.0), ("kHz", 1e3)],
-            Self::StepSteadyState | Self::Stroke => &[("m", 1.0), ("mm", 1e-3), ("um", 1e-6)],
+            Self::StepSteadyState | Self::Stroke | Self::NullBias => {
+                &[("m", 1.0), ("mm", 1e-3), ("um", 1e-6)]
+            }
             Self::TimeConstant => &[("s", 1.0), ("ms", 1e-3)],
             Self::Hysteresis => &[("%", 1.0), ("percent", 1.0)],
         }
@@ -121,6 +129,7 @@ impl Quantity {
             Self::TimeConstant => "tau",
             Self::Hysteresis => "hysteresis",
             Self::Stroke => "stroke",
+            Self::NullBias => "null bias",
         }
     }
 
@@ -272,7 +281,7 @@ fn plausible(q: Quantity) -> (f64, f64, &'static str) {
             10.0,
             "s: between 1 µs and 10 s (was the unit ms meant as s?)",
         ),
-        Quantity::StepSteadyState => (
+        Quantity::StepSteadyState | Quantity::NullBias => (
             -MAX_DISPLACEMENT,
             MAX_DISPLACEMENT,
             "m: a spool displacement within ±0.1 m (was the unit mm or um meant as m?)",
@@ -332,8 +341,20 @@ fn point(r: &TableReader<'_>) -> Result<Point, CalibrateError> {
             format!("is {p} Pa; must be <= {MAX_PRESSURE} Pa"),
         ));
     }
-    let v = r.required_positive("amplitude_v", "demand amplitude, V")?;
-    if !(MIN_AMPLITUDE..=MAX_AMPLITUDE).contains(&v) {
+    let v = if quantity == Quantity::NullBias {
+        // At rest: no demand.
+        if let Some((_, line)) = r.get("amplitude_v") {
+            return Err(r.err(
+                line,
+                "amplitude_v",
+                "has no effect on null_bias_m (the spool at rest at zero demand)".into(),
+            ));
+        }
+        0.0
+    } else {
+        r.required_positive("amplitude_v", "demand amplitude, V")?
+    };
+    if quantity != Quantity::NullBias && !(MIN_AMPLITUDE..=MAX_AMPLITUDE).contains(&v) {
         let line = r.get("amplitude_v").map_or(r.line, |(_, l)| l);
         return Err(r.err(
             line,
@@ -362,6 +383,11 @@ fn point(r: &TableReader<'_>) -> Result<Point, CalibrateError> {
         }
         Quantity::StepSteadyState if value == 0.0 => {
             return bad("is 0; a step's final displacement must be nonzero".into());
+        }
+        Quantity::NullBias if value == 0.0 => {
+            return bad(
+                "is 0; errors are relative to the value: give the bias as measured to its resolution (e.g. \"1um\"), with its sign".into(),
+            );
         }
         _ => {}
     }

@@ -6,6 +6,7 @@ use anyhow::Result;
 use phsv_report::calibration::CalibrationOptions;
 use phsv_report::options::MeasuredLoop;
 use phsv_report::study::SECTIONS;
+use phsv_report::tolerance::ToleranceOptions;
 use phsv_report::{Options, Study, write};
 
 /// Arguments of `phsv report`.
@@ -55,7 +56,22 @@ pub struct Args {
         requires = "measurements"
     )]
     pub fit_on: Vec<String>,
+    /// A tolerance specification (see `phsv tolerance`, e.g.
+    /// data/tolerances/mark1.toml): adds a Monte-Carlo tolerance section on this valve,
+    /// with the points of --measurements placed in its distributions.
+    #[arg(long, value_name = "FILE")]
+    pub tolerance_spec: Option<std::path::PathBuf>,
+    /// Samples of the tolerance study [default: 1024].
+    #[arg(long, value_name = "N", requires = "tolerance_spec")]
+    pub tolerance_samples: Option<u64>,
+    /// Seed of the tolerance study's scrambled Sobol points [default: 1].
+    #[arg(long, value_name = "S", requires = "tolerance_spec")]
+    pub tolerance_seed: Option<u64>,
 }
+
+/// Samples of a report's tolerance study unless `--tolerance-samples` says otherwise: a
+/// few seconds on two cores, percentiles to about a tenth of a hertz.
+pub const REPORT_TOLERANCE_SAMPLES: u64 = 1024;
 
 /// Run `phsv report`.
 pub fn run(a: &Args) -> Result<()> {
@@ -78,6 +94,12 @@ pub fn run(a: &Args) -> Result<()> {
                 mechanism: a.mechanism.clone(),
                 fit_on: (!a.fit_on.is_empty()).then(|| a.fit_on.clone()),
             }),
+        tolerance: a.tolerance_spec.clone().map(|spec| ToleranceOptions {
+            spec,
+            samples: a.tolerance_samples.unwrap_or(REPORT_TOLERANCE_SAMPLES),
+            seed: a.tolerance_seed.unwrap_or(1),
+            measurements: a.measurements.iter().cloned().collect(),
+        }),
         ..Options::default()
     };
     let pb = progress_bar(SECTIONS.len() as u64, "report", a.common.progress());

@@ -127,6 +127,7 @@ fn text_of(s: &phsv_tolerance::Study) -> String {
         t += &format!("  infeasible ({reason}): {n}\n");
     }
     let shown = |unit: &str, v: f64| match unit {
+        "m" if v.abs() < 1e-4 => format!("{:.3} um", v * 1e6),
         "m" => format!("{:.4} mm", v * 1e3),
         "s" => format!("{:.3} ms", v * 1e3),
         "Hz" => format!("{v:.2} Hz"),

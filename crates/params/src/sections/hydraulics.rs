@@ -94,6 +94,22 @@ pub struct Losses {
     pub spool_leakage_conductance: f64,
     /// How `deflector.damping` is read: `absolute` (N s/m, the default) or `ratio`.
     pub deflector_damping_reading: DampingReading,
+    /// Assembly misalignment `delta` of the deflector slot from the jet and receiver axis
+    /// with the bimorph and the wire unstressed, m (0: aligned; section 4.3's "deflector
+    /// misalignment"): the orifice widths (Eqs 68–73) and the flow force (Eqs 61–62) take
+    /// the slot's position `x_d + delta`.
+    pub deflector_offset: f64,
+    /// Offset `e` of the second-stage body (sleeve and metering null) from the first
+    /// stage's axis, m, in the spool's axis (0: aligned): the wire's terms (Eqs 50, 56)
+    /// take `x_s + e`, the metering `x_s`. A non-zero `e` bends the wire and the bimorph at
+    /// rest (the pre-stress of section 4.3). Exclusive with `null_compensation`.
+    pub second_stage_offset: f64,
+    /// Share `c` in [0, 1] of the spool's null bias that the second-stage body's offset
+    /// removes (section 4.3: the deflector misalignment "compensated by misaligning the
+    /// second-stage body"): 1 rests the spool at its metering null, 0 (the default) leaves
+    /// `e = second_stage_offset`. With `c > 0` the offset is `c` times the centring one,
+    /// solved with the rest state (an adjustment that stops short by `1 − c`).
+    pub null_compensation: f64,
 }
 
 impl Default for Losses {
@@ -109,6 +125,9 @@ impl Default for Losses {
             coulomb_velocity: 1e-4,
             spool_leakage_conductance: 0.0,
             deflector_damping_reading: DampingReading::Absolute,
+            deflector_offset: 0.0,
+            second_stage_offset: 0.0,
+            null_compensation: 0.0,
         }
     }
 }
@@ -126,6 +145,13 @@ impl Losses {
             || self.spool_coulomb_friction > 0.0
             || self.spool_leakage_conductance > 0.0
             || self.deflector_damping_reading != DampingReading::Absolute
+    }
+
+    /// Whether the assembly is misaligned (a deflector or second-stage offset): the rest
+    /// state is then solved, not the null of Eq 83 (a compensation with nothing to
+    /// compensate leaves the null).
+    pub fn is_misaligned(&self) -> bool {
+        self.deflector_offset != 0.0 || self.second_stage_offset != 0.0
     }
 
     /// Whether any mechanism that changes the first-stage flows is on (a restriction or

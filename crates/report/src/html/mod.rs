@@ -36,6 +36,9 @@ pub fn render(s: &Study) -> Result<(String, usize), ReportError> {
     if let Some(c) = &s.calibration {
         crate::calibration::html(&mut h, c)?;
     }
+    if let Some(t) = &s.tolerance {
+        crate::tolerance::html(&mut h, t)?;
+    }
     crate::datasheet::section(&mut h, &s.datasheet)?;
     if let Some(c) = &s.cfd {
         c.section(&mut h)?;

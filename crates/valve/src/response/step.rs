@@ -11,7 +11,7 @@ use serde::Serialize;
 pub struct StepResponse {
     /// Step amplitude, V.
     pub amplitude: f64,
-    /// Final spool displacement, m.
+    /// Final spool displacement from rest, m.
     pub steady_state: f64,
     /// Time from the step reaching the valve (after the amplifier delay) to 63.2 % of
     /// the final value, s.
@@ -22,9 +22,9 @@ pub struct StepResponse {
     pub delay: f64,
     /// Sample times, s.
     pub t: Vec<f64>,
-    /// Spool displacement, m.
+    /// Spool displacement from rest, m.
     pub x_s: Vec<f64>,
-    /// Deflector displacement, m.
+    /// Deflector displacement from rest, m.
     pub x_d: Vec<f64>,
 }
 
@@ -68,8 +68,18 @@ pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepRes
         rise: STEP_RISE,
     };
     let tr = simulate(model, &input, &SimOptions::uniform(duration, STEP_RATE)?)?;
-    let xs = tr.component(idx::XS);
-    let xd = tr.component(idx::XD);
+    // Displacements from the rest state (the null of Eq 83 for an aligned assembly).
+    let rest = model.null_state();
+    let xs: Vec<f64> = tr
+        .states
+        .iter()
+        .map(|s| s[idx::XS] - rest[idx::XS])
+        .collect();
+    let xd: Vec<f64> = tr
+        .states
+        .iter()
+        .map(|s| s[idx::XD] - rest[idx::XD])
+        .collect();
     let n = xs.len();
     // Final value: mean of the last 5 % of the record.
     let tail = (n / 20).max(1);
