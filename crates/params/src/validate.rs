@@ -650,6 +650,15 @@ impl ValveParams {
             Closed(0.0, 1.0),
             "-, the share of the null bias removed, 0 = none",
         )?;
+        if l.null_compensation > 0.0 && l.deflector_offset == 0.0 {
+            return Err(ParamError::BadValue {
+                key: "losses.null_compensation".into(),
+                message: format!(
+                    "= {} has no effect with losses.deflector_offset = 0 (an aligned deflector leaves no null bias to compensate)",
+                    l.null_compensation
+                ),
+            });
+        }
         if l.null_compensation > 0.0 && l.second_stage_offset != 0.0 {
             return Err(ParamError::BadValue {
                 key: "losses.second_stage_offset".into(),

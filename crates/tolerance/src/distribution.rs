@@ -118,7 +118,7 @@ impl Distribution {
 }
 
 impl std::fmt::Display for Distribution {
-    /// `normal(mean 1.4000e-4, sigma 1.6700e-6)`, `uniform(0.9000, 1.0000)`, ... (SI).
+    /// `normal(mean 1.4000e-4, sigma 1.6700e-6)`, `uniform(9.0000e-1, 1.0000e0)`, ... (SI).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             Distribution::Normal { mean, sigma } => {

@@ -280,6 +280,20 @@ impl Spec {
             }
             tolerances.push(tol);
         }
+        // Exclusive keys (the compensation solves the body offset): every sample would
+        // be refused.
+        let line_of_key = |k: &str| tolerances.iter().find(|t| t.key == k).map(|t| t.line);
+        if let (Some(_), Some(line)) = (
+            line_of_key("losses.second_stage_offset"),
+            line_of_key("losses.null_compensation"),
+        ) {
+            return Err(ToleranceError::Spec {
+                file: file.into(),
+                line,
+                key: "tolerance".into(),
+                message: "`losses.null_compensation` with `losses.second_stage_offset` also varied: the compensation solves the body offset, so every sample would be refused; vary one of them".into(),
+            });
+        }
         if tolerances.is_empty() {
             return Err(ToleranceError::Spec {
                 file: file.into(),

@@ -253,7 +253,12 @@ fn sensitivity_on(
     } else {
         (lin.clone(), r2_linear)
     };
-    // Saltelli (first order) and Jansen (total) estimators on the surrogate.
+    // Saltelli (first order) and Jansen (total) estimators on the surrogate. The first
+    // order's `f(B) (f(A_B^i) − f(A))` is taken with `f(B)` less the intercept: any
+    // constant leaves it unbiased (`f(A_B^i)` and `f(A)` share their distribution), and
+    // one near the mean removes the variance the mean brings (a 30 Hz mean over a 1 Hz
+    // spread left first-order indices 0.05 off, some above their totals).
+    let centre = coef[0];
     let mut row = Vec::new();
     let mut eval = |z: &[f64]| {
         features(z, quadratic, &mut row);
@@ -271,7 +276,7 @@ fn sensitivity_on(
             ab.copy_from_slice(&za);
             ab[j] = zb[j];
             let fab = eval(&ab);
-            first[j] += fb * (fab - fa);
+            first[j] += (fb - centre) * (fab - fa);
             total[j] += 0.5 * (fa - fab).powi(2);
         }
     }
@@ -336,7 +341,12 @@ mod tests {
         let x: Vec<Vec<f64>> = (0..512)
             .map(|i| s.point(i).iter().map(|&u| dist.quantile(u)).collect())
             .collect();
-        let y: Vec<f64> = x.iter().map(|r| r[0] + 2.0 * r[1] + r[0] * r[2]).collect();
+        // On a 30-unit mean, as a bandwidth's over its spread (without the centring of
+        // the first-order estimator S2 came out 0.92 here).
+        let y: Vec<f64> = x
+            .iter()
+            .map(|r| 30.0 + r[0] + 2.0 * r[1] + r[0] * r[2])
+            .collect();
         let (ix, fit) = sensitivity(&x, &y, &[dist; 3], 1).unwrap();
         assert!(fit.r2_surrogate > 1.0 - 1e-12, "{fit:?}");
         let near = |a: f64, b: f64| (a - b).abs() < 0.01;

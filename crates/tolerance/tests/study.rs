@@ -266,6 +266,20 @@ fn the_null_bias_follows_the_misalignment_and_the_bandwidth_does_not() {
          [[tolerance]]\nkey = \"losses.null_compensation\"\ndistribution = \"uniform\"\nlow = 0\nhigh = 1\n"
     );
     let s = Spec::parse(&text, "n.toml", &base()).unwrap();
+    // The compensation solves the body offset: varying both is refused.
+    let both = Spec::parse(
+        &format!(
+            "{text}[[tolerance]]\nkey = \"losses.second_stage_offset\"\ndistribution = \"uniform\"\nhalf_width = \"1um\"\n"
+        ),
+        "n.toml",
+        &base(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        both.contains("losses.null_compensation") && both.contains("vary one"),
+        "{both}"
+    );
     let ev = Evaluator::new(&s, &base(), ".".into(), outputs_with(&s, &[]), 5).unwrap();
     let aligned = ev.nominal()[0];
     let st = *phsv_valve::ValveModel::new(&base()).unwrap().stiffness();

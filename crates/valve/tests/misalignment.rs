@@ -165,6 +165,7 @@ fn an_offset_past_the_null_inlet_width_is_refused_naming_the_key() {
     let p = load(
         &Source::Preset("mark1".into()),
         &[
+            "losses.deflector_offset=1e-6",
             "losses.second_stage_offset=1e-5",
             "losses.null_compensation=1",
         ],
@@ -174,9 +175,22 @@ fn an_offset_past_the_null_inlet_width_is_refused_naming_the_key() {
         e.contains("losses.second_stage_offset") && e.contains("null_compensation"),
         "{e}"
     );
+    // A compensation with nothing to compensate has no effect.
     let p = load(
         &Source::Preset("mark1".into()),
-        &["losses.null_compensation=1.5"],
+        &["losses.null_compensation=1"],
+    );
+    let e = p.unwrap_err().to_string();
+    assert!(
+        e.contains("losses.null_compensation") && e.contains("no effect"),
+        "{e}"
+    );
+    let p = load(
+        &Source::Preset("mark1".into()),
+        &[
+            "losses.deflector_offset=1e-6",
+            "losses.null_compensation=1.5",
+        ],
     );
     let e = p.unwrap_err().to_string();
     assert!(

@@ -78,6 +78,16 @@ pub fn run(a: &Args) -> Result<()> {
     // Parameters first: a broken file fails before anything is computed.
     let p = a.common.params()?;
     let m = model(&p)?;
+    // The tolerance study's specification and sample count, checked before the other
+    // sections' minutes of work.
+    if let Some(spec) = &a.tolerance_spec {
+        phsv_tolerance::Spec::read(spec, &p)?;
+        phsv_tolerance::Settings::new(
+            a.tolerance_samples.unwrap_or(REPORT_TOLERANCE_SAMPLES),
+            a.tolerance_seed.unwrap_or(1),
+        )
+        .map_err(|e| anyhow::anyhow!("--tolerance-samples: {e}"))?;
+    }
     let options = Options {
         measured: a.measured.clone().map(|path| MeasuredLoop {
             path,

@@ -86,7 +86,9 @@ fn step_case(model: &ValveModel, fraction: f64, duration: f64) -> Result<StepCas
         rise: STEP_RISE,
     };
     let tr = simulate(model, &input, &SimOptions::uniform(duration, 100_000.0)?)?;
-    let xs = tr.component(idx::XS);
+    // From rest (the null of Eq 83 for an aligned assembly).
+    let rest = model.null_state()[idx::XS];
+    let xs: Vec<f64> = tr.states.iter().map(|s| s[idx::XS] - rest).collect();
     let n = xs.len();
     let tail = (n / 20).max(1);
     let fin = xs[n - tail..].iter().sum::<f64>() / tail as f64;

@@ -272,7 +272,8 @@ pub fn pressure_test(model: &ValveModel, bench: &Bench) -> Result<PressureTest, 
     let ports = no_load(model);
     // Static spool gain near null, m/V.
     let small = 0.01 * vr;
-    let gain = equilibrium(
+    // From the rest position (a misaligned assembly's null bias taken off).
+    let gain = (equilibrium(
         model,
         &OperatingPoint {
             demand_voltage: small,
@@ -280,6 +281,7 @@ pub fn pressure_test(model: &ValveModel, bench: &Bench) -> Result<PressureTest, 
         },
     )?
     .state[idx::XS]
+        - model.null_state()[idx::XS])
         / small;
     let unbounded = s.radial_clearance <= 0.0 && s.lap >= 0.0;
     // Span: a few clearances or underlaps of spool travel, else 2 % of rated signal.
@@ -357,7 +359,7 @@ pub fn leakage_test(model: &ValveModel, bench: &Bench) -> Result<LeakageTest, Va
     let (mut total, mut pilot, mut spool) = (vec![], vec![], vec![]);
     for &v in &voltage {
         let (x, load) = blocked(model, v)?;
-        let w = orifices.widths(x[idx::XD]);
+        let w = orifices.widths(x[idx::XD] + model.deflector_offset());
         let qp = orifices.flow(w[0].0, ports.supply - x[idx::PA]).0
             + orifices.flow(w[2].0, ports.supply - x[idx::PB]).0;
         let qs = match load {

@@ -165,8 +165,10 @@ pub fn equilibrium(m: &ValveModel, op: &OperatingPoint) -> Result<Equilibrium, V
     op.validate(m)?;
     let mut iterations = 0;
     let start = {
+        // The rest displacements (zero for an aligned assembly) at the ports' null
+        // pressure.
         let p0 = m.orifices().null_pressure(op.ports.supply, op.ports.ret);
-        let mut x = [0.0; NSTATES];
+        let mut x = m.null_state();
         x[idx::PA] = p0;
         x[idx::PB] = p0;
         x
