@@ -234,9 +234,8 @@ pub fn run(e: &Experiment, p: &ValveParams, m: &Measurements) -> Result<Vec<f64>
                         max_steps: 5_000_000,
                     };
                     // From rest, as a bench records a step.
-                    let rest = model.null_state()[idx::XS];
                     let tr = simulate(&model, &input, &opts)?;
-                    Ok(tr.states.iter().map(|s| s[idx::XS] - rest).collect())
+                    Ok(tr.component_from(idx::XS, model.null_state()[idx::XS]))
                 }
             }
         }

@@ -87,14 +87,9 @@ fn to_array(v: &[f64]) -> [f64; NSTATES] {
 }
 
 impl CoSim {
-    /// Start at rest at `t0`: the displacements of `model.null_state()` (zero for an
-    /// aligned assembly, the rest of a misaligned one) with both ports at the null
-    /// pressure of the given supply and return.
+    /// Start at rest at `t0` ([`ValveModel::rest_at`] the given supply and return).
     pub fn new(model: &ValveModel, t0: f64, ports: Ports) -> Self {
-        let p0 = model.orifices().null_pressure(ports.supply, ports.ret);
-        let mut y = model.null_state();
-        y[phsv_valve::idx::PA] = p0;
-        y[phsv_valve::idx::PB] = p0;
+        let y = model.rest_at(ports.supply, ports.ret);
         Self {
             state: None,
             y,

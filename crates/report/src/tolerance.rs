@@ -327,34 +327,22 @@ pub fn html(h: &mut crate::html::Html, s: &ToleranceSection) -> Result<()> {
     h.table(&["parameter", "distribution (SI)", "unit", "source"], &rows);
     let mut rows = Vec::new();
     for d in &st.outputs {
-        let p = &st.percentiles[&d.output.id];
         let size = d.min.abs().max(d.max.abs());
         let at = |pc: f64| {
-            p.iter()
-                .find(|q| q.percent.to_bits() == pc.to_bits())
-                .map_or("-".into(), |q| {
-                    format!(
-                        "{} ± {}",
-                        shown(&d.unit, size, q.value),
-                        shown(&d.unit, size, q.standard_error)
-                    )
-                })
+            st.percentile(&d.output.id, pc).map_or("-".into(), |q| {
+                format!(
+                    "{} ± {}",
+                    shown(&d.unit, size, q.value),
+                    shown(&d.unit, size, q.standard_error)
+                )
+            })
         };
         // No indices with fewer samples than the regression has terms.
-        let top: Vec<String> = {
-            let mut ix: Vec<(&String, f64)> = st
-                .sensitivity
-                .get(&d.output.id)
-                .into_iter()
-                .flatten()
-                .map(|(k, i)| (k, i.sobol_total))
-                .collect();
-            ix.sort_by(|a, b| b.1.total_cmp(&a.1));
-            ix.iter()
-                .take(3)
-                .map(|(k, v)| format!("{k} {v:.2}"))
-                .collect()
-        };
+        let top: Vec<String> = st
+            .largest_total(&d.output.id, 3)
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.2}"))
+            .collect();
         rows.push(vec![
             d.output.id.clone(),
             shown(&d.unit, size, d.nominal),
@@ -401,27 +389,24 @@ pub fn html(h: &mut crate::html::Html, s: &ToleranceSection) -> Result<()> {
         );
     }
     if !st.measured.is_empty() {
-        let rows: Vec<Vec<String>> =
-            st.measured
-                .iter()
-                .map(|m| {
-                    let (unit, size) = st.outputs.iter().find(|d| d.output.id == m.output).map_or(
-                        ("", 0.0),
-                        |d| {
-                            (
-                                d.unit.as_str(),
-                                d.min.abs().max(d.max.abs()).max(m.value.abs()),
-                            )
-                        },
-                    );
-                    vec![
-                        m.id.clone(),
-                        shown(unit, size, m.value),
-                        shown(unit, size, m.nominal),
-                        format!("{:.1} ± {:.1}", m.percentile, m.percentile_standard_error),
-                    ]
-                })
-                .collect();
+        let rows: Vec<Vec<String>> = st
+            .measured
+            .iter()
+            .map(|m| {
+                let (unit, size) = st.output(&m.output).map_or(("", 0.0), |d| {
+                    (
+                        d.unit.as_str(),
+                        d.min.abs().max(d.max.abs()).max(m.value.abs()),
+                    )
+                });
+                vec![
+                    m.id.clone(),
+                    shown(unit, size, m.value),
+                    shown(unit, size, m.nominal),
+                    format!("{:.1} ± {:.1}", m.percentile, m.percentile_standard_error),
+                ]
+            })
+            .collect();
         h.table(
             &["measured point", "value", "nominal model", "percentile (%)"],
             &rows,

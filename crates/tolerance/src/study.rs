@@ -171,6 +171,36 @@ pub struct Study {
     pub solver: SolverStats,
 }
 
+impl Study {
+    /// The distribution of output `id`.
+    pub fn output(&self, id: &str) -> Option<&OutputDistribution> {
+        self.outputs.iter().find(|d| d.output.id == id)
+    }
+
+    /// The `percent` percentile of output `id` (one of [`crate::stats::PERCENT_LEVELS`]).
+    pub fn percentile(&self, id: &str, percent: f64) -> Option<&Percentile> {
+        self.percentiles
+            .get(id)?
+            .iter()
+            .find(|q| q.percent.to_bits() == percent.to_bits())
+    }
+
+    /// The `n` largest total Sobol indices of output `id`, largest first: `(key,
+    /// index)`; none when the study had too few samples for the regression.
+    pub fn largest_total(&self, id: &str, n: usize) -> Vec<(&str, f64)> {
+        let mut ix: Vec<(&str, f64)> = self
+            .sensitivity
+            .get(id)
+            .into_iter()
+            .flatten()
+            .map(|(k, i)| (k.as_str(), i.sobol_total))
+            .collect();
+        ix.sort_by(|a, b| b.1.total_cmp(&a.1));
+        ix.truncate(n);
+        ix
+    }
+}
+
 /// The outputs of a study: the specification's, then every measured point's that is
 /// not among them (named `PROTOTYPE/POINT`).
 pub fn outputs_with(spec: &Spec, measured: &[Measurements]) -> Vec<Output> {

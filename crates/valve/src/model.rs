@@ -361,6 +361,17 @@ impl ValveModel {
         self.rest
     }
 
+    /// [`ValveModel::null_state`]'s displacements with both ports at the null pressure of
+    /// Eq 83 at another supply and return pressure: where a solve or a co-simulation at
+    /// those ports starts.
+    pub fn rest_at(&self, supply: f64, ret: f64) -> [f64; NSTATES] {
+        let p0 = self.orifices.null_pressure(supply, ret);
+        let mut x = self.rest;
+        x[idx::PA] = p0;
+        x[idx::PB] = p0;
+        x
+    }
+
     /// The deflector slot's misalignment `delta`, m (0 for an aligned assembly).
     pub fn deflector_offset(&self) -> f64 {
         self.deflector_offset

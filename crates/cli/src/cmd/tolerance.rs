@@ -135,11 +135,9 @@ fn text_of(s: &phsv_tolerance::Study) -> String {
         _ => format!("{v:.4e}"),
     };
     for d in &s.outputs {
-        let p = &s.percentiles[&d.output.id];
-        let at = |pc: f64| p.iter().find(|q| q.percent == pc);
         t += &format!("{}: nominal {}", d.output.id, shown(&d.unit, d.nominal));
         for pc in [5.0, 50.0, 95.0] {
-            if let Some(q) = at(pc) {
+            if let Some(q) = s.percentile(&d.output.id, pc) {
                 t += &format!(
                     ", P{pc:.0} {} (± {})",
                     shown(&d.unit, q.value),
@@ -148,9 +146,8 @@ fn text_of(s: &phsv_tolerance::Study) -> String {
             }
         }
         t += "\n";
-        if let Some(ix) = s.sensitivity.get(&d.output.id) {
-            let mut v: Vec<(&String, f64)> = ix.iter().map(|(k, i)| (k, i.sobol_total)).collect();
-            v.sort_by(|a, b| b.1.total_cmp(&a.1));
+        let v = s.largest_total(&d.output.id, 3);
+        if !v.is_empty() {
             let r2 = s
                 .surrogate
                 .get(&d.output.id)
@@ -158,7 +155,6 @@ fn text_of(s: &phsv_tolerance::Study) -> String {
             t += &format!(
                 "  largest total Sobol indices (surrogate R² {r2:.3}): {}\n",
                 v.iter()
-                    .take(3)
                     .map(|(k, x)| format!("{k} {x:.2}"))
                     .collect::<Vec<_>>()
                     .join(", ")
@@ -166,11 +162,7 @@ fn text_of(s: &phsv_tolerance::Study) -> String {
         }
     }
     for m in &s.measured {
-        let unit = s
-            .outputs
-            .iter()
-            .find(|d| d.output.id == m.output)
-            .map_or("", |d| d.unit.as_str());
+        let unit = s.output(&m.output).map_or("", |d| d.unit.as_str());
         t += &format!(
             "measured {}: {} lies at the {:.1} (± {:.1}) percentile (nominal {})\n",
             m.id,

@@ -87,8 +87,7 @@ fn step_case(model: &ValveModel, fraction: f64, duration: f64) -> Result<StepCas
     };
     let tr = simulate(model, &input, &SimOptions::uniform(duration, 100_000.0)?)?;
     // From rest (the null of Eq 83 for an aligned assembly).
-    let rest = model.null_state()[idx::XS];
-    let xs: Vec<f64> = tr.states.iter().map(|s| s[idx::XS] - rest).collect();
+    let xs = tr.component_from(idx::XS, model.null_state()[idx::XS]);
     let n = xs.len();
     let tail = (n / 20).max(1);
     let fin = xs[n - tail..].iter().sum::<f64>() / tail as f64;

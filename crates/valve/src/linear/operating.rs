@@ -164,15 +164,7 @@ fn newton(
 pub fn equilibrium(m: &ValveModel, op: &OperatingPoint) -> Result<Equilibrium, ValveError> {
     op.validate(m)?;
     let mut iterations = 0;
-    let start = {
-        // The rest displacements (zero for an aligned assembly) at the ports' null
-        // pressure.
-        let p0 = m.orifices().null_pressure(op.ports.supply, op.ports.ret);
-        let mut x = m.null_state();
-        x[idx::PA] = p0;
-        x[idx::PB] = p0;
-        x
-    };
+    let start = m.rest_at(op.ports.supply, op.ports.ret);
     for steps in [1usize, 8, 64] {
         let mut x = start;
         let mut ok = true;

@@ -70,16 +70,8 @@ pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepRes
     let tr = simulate(model, &input, &SimOptions::uniform(duration, STEP_RATE)?)?;
     // Displacements from the rest state (the null of Eq 83 for an aligned assembly).
     let rest = model.null_state();
-    let xs: Vec<f64> = tr
-        .states
-        .iter()
-        .map(|s| s[idx::XS] - rest[idx::XS])
-        .collect();
-    let xd: Vec<f64> = tr
-        .states
-        .iter()
-        .map(|s| s[idx::XD] - rest[idx::XD])
-        .collect();
+    let xs = tr.component_from(idx::XS, rest[idx::XS]);
+    let xd = tr.component_from(idx::XD, rest[idx::XD]);
     let n = xs.len();
     // Final value: mean of the last 5 % of the record.
     let tail = (n / 20).max(1);

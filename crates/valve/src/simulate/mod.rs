@@ -44,6 +44,12 @@ impl Trajectory {
     pub fn component(&self, i: usize) -> Vec<f64> {
         self.states.iter().map(|s| s[i]).collect()
     }
+
+    /// Component `i` less `origin` (e.g. a displacement from the rest state, whose
+    /// component is 0 for an aligned assembly).
+    pub fn component_from(&self, i: usize, origin: f64) -> Vec<f64> {
+        self.states.iter().map(|s| s[i] - origin).collect()
+    }
 }
 
 /// Integrator statistics (pinned by tests so that a slowdown is noticed).
