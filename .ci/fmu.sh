@@ -19,6 +19,9 @@ python3 -m fmpy.cli validate target/ci-fmu/valve.fmu
 echo "== FMPy checks"
 python3 examples/fmu/check_fmu.py target/release/phsv target/ci-fmu/valve.fmu target/ci-fmu/work
 
+echo "== FMU co-simulation contract (step sizes 1e-7..1e-1 s, variable steps, long delay, reset, bad input)"
+python3 examples/fmu/contract.py target/release/phsv target/ci-fmu/contract
+
 echo "== linear export read back by scipy"
 python3 -m pip install --quiet --disable-pip-version-check scipy
 target/release/phsv linear --export target/ci-fmu/valve.mat --demand 10 --out target/ci-fmu

@@ -1,21 +1,30 @@
 //! Past the parsers: whole parameter sets drawn over the model's input space. Each input's
 //! bytes seed a draw of one to four numeric keys, each log-uniform over the range the
-//! validation layer allows it (`ValveParams::ranges`), one time in eight a little beyond
-//! (to reach the refusals at the edges). The set must either be refused by name or give
-//! answers that are answers: a step response, the linear analysis and, at the drawn
-//! valve's own pressures, finite numbers within physical envelopes.
+//! validation layer allows it (`ValveParams::ranges`; a range from 0 over its top 15
+//! decades), one time in eight beyond it (a decade past a bound, or down to 1e-300 and
+//! the subnormals, to reach the refusals at the edges). The set must either be refused
+//! or give answers that are answers: a step response, the linear analysis, a trajectory,
+//! the FMU's `doStep` and, one draw in eight, the datasheet.
 //!
 //! Invariants checked on every accepted set (a broken one is a wrong result, not a
 //! refusal): the step's record and figures finite; the spool within ±0.1 m (no
-//! servovalve spool travels further); the control pressures within `[0, 2 P_s]` (the
-//! first stage is a pair of orifices between `P_s` and `P_r`, overshoot included); the
-//! steady state of the same sign as the linear model's DC gain while the deflector stays
-//! within twice the receivers' width (past it the first-stage laws no longer describe
-//! the valve, and the draw counts as a refusal of its own); the linear bandwidth finite
-//! and positive.
+//! servovalve spool travels further); the control pressures within `[−0.5 P_s, 2 P_s]`
+//! (the first stage is a pair of orifices between `P_s` and `P_r`, overshoot included);
+//! the steady state of the same sign as the linear model's DC gain while the deflector
+//! stays within twice the receivers' width (past it the first-stage laws no longer
+//! describe the valve, and the draw counts as a refusal of its own); the linear
+//! bandwidth finite and positive; 20 FMU communication steps of a drawn size (1e-6 to
+//! 1e-2 s) each advancing time, with finite outputs in the same envelopes; every number
+//! of the datasheet finite. A refusal that prints NaN or inf must name a drawn key.
+//!
+//! Not an invariant: a −3 dB that rises with the supply pressure. Mark-1's does (29.7,
+//! 35.3 and 41.2 Hz at 70, 100 and 140 bar in this model), but Eq 140 gives
+//! `w_b ∝ sqrt(P_s) / (k5 + K_ff(P_s))`, which falls with pressure once the flow-force
+//! stiffness `K_ff ∝ P_s` outweighs the bimorph's k5.
 
 use crate::mutate::Rng;
 use phsv_params::{KeyRange, Source, ValveParams};
+use phsv_valve::datasheet::{Bench, datasheet};
 use phsv_valve::response::step::step;
 use phsv_valve::{Input, SimOptions, ValveModel, idx, linear, simulate};
 
@@ -37,30 +46,44 @@ fn unit(rng: &mut Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// A value of `r`: log-uniform between its bounds where both are positive, uniform
-/// otherwise; with `beyond`, up to a decade past one of them.
+/// A value of `r`: log-uniform between its bounds where both are positive; a range
+/// starting at 0 is drawn log-uniform over its top 15 decades (its bottom, 0 itself, one
+/// time in four when allowed). With `beyond`, up to a decade past one of the bounds, or for
+/// a range starting at 0 the decades below those, down to 1e-300 and the subnormals.
 fn draw(rng: &mut Rng, r: &KeyRange, beyond: bool) -> f64 {
     let hi = if r.upper.is_finite() {
         r.upper
     } else {
         r.lower.abs().max(1.0) * 1e6
     };
-    let lo = if r.lower > 0.0 { r.lower } else { 0.0 };
+    let log_uniform = |rng: &mut Rng, lo: f64, hi: f64| {
+        let u = unit(rng);
+        if lo > 0.0 && hi > lo {
+            (lo.ln() + u * (hi / lo).ln()).exp()
+        } else {
+            lo + u * (hi - lo)
+        }
+    };
+    if r.lower == 0.0 && hi > 0.0 {
+        return match (beyond, rng.below(4)) {
+            (false, 0) if r.lower_inclusive => 0.0,
+            (false, _) => log_uniform(rng, hi * 1e-15, hi),
+            (true, 0) => 5e-324,
+            (true, 1) => log_uniform(rng, hi, hi * 10.0),
+            (true, _) => log_uniform(rng, 1e-300, hi * 1e-15),
+        };
+    }
+    let lo = r.lower.max(0.0);
     let (lo, hi) = if beyond {
         if rng.below(2) == 0 {
-            (lo / 10.0, lo.max(hi * 1e-6))
+            (lo / 10.0, lo)
         } else {
             (hi, hi * 10.0)
         }
     } else {
         (lo, hi)
     };
-    let u = unit(rng);
-    if lo > 0.0 && hi > lo {
-        (lo.ln() + u * (hi / lo).ln()).exp()
-    } else {
-        lo + u * (hi - lo)
-    }
+    log_uniform(rng, lo, hi)
 }
 
 /// One parameter set drawn from `input`, as `--set` overrides.
@@ -88,11 +111,25 @@ pub fn overrides(input: &[u8]) -> Vec<String> {
 pub fn read_model(input: &[u8]) -> Result<(), String> {
     let sets = overrides(input);
     let refs: Vec<&str> = sets.iter().map(String::as_str).collect();
-    fn sig(e: impl std::fmt::Display) -> String {
-        crate::targets::signature(e)
-    }
-    let p = phsv_params::load(&Source::Default, &refs).map_err(sig)?;
-    let m = ValveModel::new(&p).map_err(sig)?;
+    // A refusal that prints a number that is not one (NaN, inf) must name a key drawn:
+    // "D = NaN (k2 = inf ...)" leaves the user no way back to the input (issue 30, U2).
+    let keys: Vec<&str> = sets.iter().filter_map(|s| s.split('=').next()).collect();
+    let sig = |e: &dyn std::fmt::Display| -> String {
+        let text = e.to_string();
+        let non_number = text.contains("NaN")
+            || text
+                .split(|c: char| !c.is_alphanumeric())
+                .any(|w| w == "inf");
+        if non_number && !keys.iter().any(|k| text.contains(k)) {
+            return format!(
+                "invariant: a refusal prints a non-number without naming a drawn key: {text} with --set {}",
+                sets.join(" --set ")
+            );
+        }
+        crate::targets::signature(text)
+    };
+    let p = phsv_params::load(&Source::Default, &refs).map_err(|e| sig(&e))?;
+    let m = ValveModel::new(&p).map_err(|e| sig(&e))?;
     let broken = |what: String| {
         Err(format!(
             "invariant: {what} with --set {}",
@@ -100,12 +137,12 @@ pub fn read_model(input: &[u8]) -> Result<(), String> {
         ))
     };
     let amplitude = p.second_stage.rated_voltage;
-    let an = linear::analyse(&m).map_err(sig)?;
+    let an = linear::analyse(&m).map_err(|e| sig(&e))?;
     let bw = an.bandwidth.bandwidth_3db_hz;
     if !(bw.is_finite() && bw > 0.0) {
         return broken(format!("linear -3 dB {bw} Hz"));
     }
-    let s = step(&m, amplitude, 0.05).map_err(sig)?;
+    let s = step(&m, amplitude, 0.05).map_err(|e| sig(&e))?;
     let ps = m.ports().supply;
     for (k, (&xs, &xd)) in s.x_s.iter().zip(&s.x_d).enumerate() {
         if !(xs.is_finite() && xd.is_finite() && xs.abs() <= 0.1) {
@@ -145,7 +182,7 @@ pub fn read_model(input: &[u8]) -> Result<(), String> {
             max_steps: 1_000_000,
         },
     )
-    .map_err(sig)?;
+    .map_err(|e| sig(&e))?;
     let (pa, pb) = (tr.component(idx::PA), tr.component(idx::PB));
     for (k, (&a, &b)) in pa.iter().zip(&pb).enumerate() {
         let ok = |x: f64| x.is_finite() && (-0.5 * ps..=2.0 * ps).contains(&x);
@@ -155,5 +192,55 @@ pub fn read_model(input: &[u8]) -> Result<(), String> {
             ));
         }
     }
+    // The FMU's doStep path: 20 communication steps of one drawn size at the rated
+    // demand; time must advance by each step and the outputs stay finite and physical.
+    let mut rng = Rng::new(fnv(input) ^ 0x5eed);
+    let h = (1e-6f64.ln() + unit(&mut rng) * (1e-2f64 / 1e-6).ln()).exp();
+    let text = toml::to_string(&p).map_err(|e| sig(&e))?;
+    let mut fmu =
+        phsv_fmu::Instance::from_text(text, std::path::Path::new(".")).map_err(|e| sig(&e))?;
+    fmu.setup(0.0).map_err(|e| sig(&e))?;
+    fmu.enter_initialization().map_err(|e| sig(&e))?;
+    fmu.exit_initialization().map_err(|e| sig(&e))?;
+    fmu.set_real(&[0], &[amplitude]).map_err(|e| sig(&e))?;
+    let mut out = [0.0f64; 6];
+    for k in 0..20 {
+        let t = fmu.time();
+        fmu.do_step(t, h).map_err(|e| sig(&e))?;
+        if fmu.time() <= t {
+            return broken(format!(
+                "FMU step {k} of {h:e} s from t = {t:e} s did not advance time"
+            ));
+        }
+        fmu.get_real(&[10, 11, 12, 13, 14, 15], &mut out)
+            .map_err(|e| sig(&e))?;
+        let ok = |x: f64| x.is_finite() && (-0.5 * ps..=2.0 * ps).contains(&x);
+        if !(out.iter().all(|v| v.is_finite()) && out[0].abs() <= 0.1 && ok(out[2]) && ok(out[3])) {
+            return broken(format!("FMU outputs {out:?} after step {k} of {h:e} s"));
+        }
+    }
+    // One draw in eight: the whole datasheet, every number in it finite.
+    if fnv(input).is_multiple_of(8) {
+        let ds = datasheet(&m, &Bench::default(), &|| {}).map_err(|e| sig(&e))?;
+        let value = toml::Value::try_from(&ds).map_err(|e| sig(&e))?;
+        if let Some(path) = non_finite(&value, "datasheet") {
+            return broken(format!("{path} is not finite"));
+        }
+    }
     Ok(())
+}
+
+/// The path of the first non-finite number in `v`, if any.
+fn non_finite(v: &toml::Value, path: &str) -> Option<String> {
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => Some(format!("{path} = {x}")),
+        toml::Value::Table(t) => t
+            .iter()
+            .find_map(|(k, v)| non_finite(v, &format!("{path}.{k}"))),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| non_finite(v, &format!("{path}[{i}]"))),
+        _ => None,
+    }
 }

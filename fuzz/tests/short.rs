@@ -68,8 +68,9 @@ fn measured_loop() {
 }
 
 /// Past the parsers (issue 30, item 3): drawn parameter sets through the model, every
-/// answer within its physical envelope or a named refusal. Each input is a linear
-/// analysis and two simulations (about 7 ms, the slowest seen 1.5 s): bounded at 10 s.
+/// answer within its physical envelope or a refusal (naming a drawn key when it prints a
+/// non-number). Each input is a linear analysis, two simulations and 20 FMU steps, one in
+/// eight a datasheet (about 8 ms on average, the slowest seen 1.1 s): bounded at 10 s.
 #[test]
 fn model() {
     campaign_within("model", 600, Duration::from_secs(10));

@@ -122,7 +122,7 @@ fn valve(e: &ValveError) -> PyErr {
         ValveError::Params(p) => params(p),
         ValveError::Beam(b) => beam(b),
         ValveError::FlowForce(j) => jet(j),
-        ValveError::BadInput { .. } | ValveError::Intractable { .. } => {
+        ValveError::BadInput { .. } | ValveError::Derived(_) => {
             PyValueError::new_err(e.to_string())
         }
         ValveError::Solver { .. } => SolverError::new_err(e.to_string()),

@@ -71,7 +71,6 @@ fn h1_intractable_parameters_are_named() {
         ("flow_force.stiffness_per_bar=1e300", "K_ff"),
         ("spool.port_width=1e300", "spool.port_width"),
         ("deflector.mass=1e-300", "deflector.mass"),
-        ("fluid.density=1e-300", "fluid.density"),
         ("first_stage.volume_a=1e-300", "first_stage.volume_a"),
     ] {
         refused(&["linear", "--set", set], &["cannot be integrated", name]);
@@ -430,12 +429,30 @@ fn m6_jet_table_nodes() {
     );
 }
 
-/// M9: a failing frequency response of the report names its case.
+/// M9: a failing case of the report names it (a bulk modulus of 1 Pa, the old input here,
+/// is now refused by its range: no liquid is that soft).
 #[test]
 fn m9_report_names_the_failing_case() {
+    let table = format!(
+        "flow_force.table={}/../../data/tables/mark1-openfoam.h5",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    refused(
+        &[
+            "report",
+            "--quiet",
+            "--set",
+            "flow_force.model=table",
+            "--set",
+            &table,
+            "--set",
+            "flow_force.extrapolation=error",
+        ],
+        &["flow force at 280 bar", "outside the table's range"],
+    );
     refused(
         &["report", "--quiet", "--set", "fluid.bulk_modulus=1"],
-        &["bar", "V"],
+        &["fluid.bulk_modulus", ">= 1e7"],
     );
 }
 
@@ -497,6 +514,118 @@ fn issue30_p1_u2_loss_values_between_off_and_physical_are_refused_naming_the_key
     ok_in(
         d.path(),
         &["step", "--set", "losses.return_laminar_resistance=1e9"],
+    );
+}
+
+/// U2 (item 2): the derived quantities (the compliance determinant, the characteristic
+/// rates) are validated once when a model is built, and a bad one names the input key
+/// that makes it so, its value and the allowed range: no `D = NaN (k2 = inf ...)`, no
+/// "solver failed at t = 0", no −3 dB from a valve whose chambers do not drive the spool.
+#[test]
+fn issue30_u2_derived_quantities_name_the_input_key() {
+    for (cmd, set, fragments) in [
+        (
+            "linear",
+            "bimorph.segment_thickness=1e-300",
+            &[
+                "`bimorph.segment_thickness` = 1e-300 m",
+                "D / (k2 n3) (Eq 49)",
+                "[1e-12, 1]",
+            ][..],
+        ),
+        (
+            "step",
+            "bimorph.width=1e-300",
+            &["`bimorph.width` = 1e-300 m", "Eq 49"],
+        ),
+        (
+            "linear",
+            "feedback_wire.length=1e-9",
+            &["`feedback_wire.length` = 1e-9 m", "Eq 49"],
+        ),
+        // A −3 dB of 711 Hz and a negative steady state before.
+        (
+            "linear",
+            "spool.area=1e-300",
+            &["spool.area", ">= 1e-6 and <= 1 (m^2)"][..],
+        ),
+        (
+            "linear",
+            "flow_force.stiffness_per_bar=1e300",
+            &[
+                "`flow_force.stiffness_per_bar` = 1e300 N/m per bar",
+                "cannot be integrated",
+                "(mark1: 10.5)",
+            ],
+        ),
+        // "solver failed at t = 2e-3 s ... Step size is too small" before.
+        (
+            "step",
+            "solver.atol_displacement=1e-300",
+            &["solver.atol_displacement", ">= 1e-18"],
+        ),
+    ] {
+        refused(&[cmd, "--set", set], fragments);
+    }
+    // The spool's mass or its area repairs the slow oil column (neither volume alone):
+    // the one farthest from mark1 is named, the other listed.
+    refused(
+        &[
+            "step",
+            "--set",
+            "spool.area=1e-6",
+            "--set",
+            "spool.mass=1",
+            "--set",
+            "first_stage.volume_a=1e-3",
+            "--set",
+            "first_stage.volume_b=1e-3",
+        ],
+        &[
+            "`spool.mass` = 1 kg",
+            "slowest oil-column rate",
+            "below a 1 Hz mode",
+            "spool.area = 1e-6 m^2 (mark1: 3.43e-5)",
+        ],
+    );
+    // Only the port depth repairs the slow port pressures (both volumes are large).
+    refused(
+        &[
+            "linear",
+            "--set",
+            "first_stage.volume_a=1e-3",
+            "--set",
+            "first_stage.volume_b=1e-3",
+            "--set",
+            "first_stage.port_depth=10um",
+        ],
+        &["`first_stage.port_depth` = 1e-5 m", "port-pressure rate"],
+    );
+    // A drain restriction with a low recovery leaves the first stage without a null (a
+    // state matrix of NaN before).
+    refused(
+        &[
+            "linear",
+            "--set",
+            "losses.return_orifice_area=1e-9",
+            "--set",
+            "losses.flow_recovery_efficiency=0.37",
+        ],
+        &["`losses.return_orifice_area` = 1e-9 m^2", "no null point"],
+    );
+    // Two keys: the one whose return to mark1 repairs the rate is named, the other listed.
+    refused(
+        &[
+            "linear",
+            "--set",
+            "spool.mass=1e-300",
+            "--set",
+            "spool.port_width=2mm",
+        ],
+        &[
+            "`spool.mass` = 1e-300 kg",
+            "spool.port_width = 0.002 m (mark1: 0.00224)",
+        ],
     );
 }
 

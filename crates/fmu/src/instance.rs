@@ -117,6 +117,7 @@ impl Instance {
             return Err(FmuError::BadValue {
                 name: "startTime".into(),
                 value: start_time,
+                allowed: "finite",
             });
         }
         self.start_time = start_time;
@@ -236,7 +237,11 @@ impl Instance {
         for (&r, &v) in vr.iter().zip(values) {
             let name = self.name(r)?;
             if !v.is_finite() {
-                return Err(FmuError::BadValue { name, value: v });
+                return Err(FmuError::BadValue {
+                    name,
+                    value: v,
+                    allowed: "finite",
+                });
             }
             if r >= FIRST_PARAMETER && self.phase == Phase::StepMode {
                 return Err(FmuError::Fixed { name });
@@ -336,6 +341,7 @@ impl Instance {
             return Err(FmuError::BadValue {
                 name: "communicationStepSize".into(),
                 value: h,
+                allowed: "finite and > 0",
             });
         }
         if (t - self.time).abs() > 1e-9 * self.time.abs().max(1.0) {

@@ -67,13 +67,15 @@ pub enum FmuError {
         /// Number of parameters.
         parameters: usize,
     },
-    /// A value that is not finite.
-    #[error("`{name}` = {value}: must be finite; nothing was changed")]
+    /// A value that is not finite, or outside what the argument allows.
+    #[error("`{name}` = {value}: must be {allowed}; nothing was changed")]
     BadValue {
-        /// Variable.
+        /// Variable or argument.
         name: String,
         /// Value.
         value: f64,
+        /// What is allowed.
+        allowed: &'static str,
     },
     /// A fixed parameter set after initialisation.
     #[error("`{name}` is a fixed parameter: set it before fmi2ExitInitializationMode")]

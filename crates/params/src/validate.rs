@@ -106,7 +106,9 @@ impl ValveParams {
             Closed(0.0, 10.0),
             "m",
         )?;
-        check("deflector.mass", d.mass, OpenClosed(0.0, 1e3), "kg")?;
+        // A deflector is a small part (Mark-1's 0.77 g): past 1 kg a step no longer
+        // settles (648 kg with a stiff supply restriction gave a step of the wrong sign).
+        check("deflector.mass", d.mass, OpenClosed(0.0, 1.0), "kg")?;
         check("deflector.damping", d.damping, NonNegative, "N s/m")?;
 
         let w = &self.feedback_wire;
@@ -120,7 +122,10 @@ impl ValveParams {
         check(
             "feedback_wire.second_moment",
             w.second_moment,
-            OpenClosed(0.0, 1.0),
+            // A 0.1 mm wire, pi d^4 / 64 (Mark-1's 0.68 mm: 1.05e-14 m^4): below it the
+            // wire holds nothing, and with the spool ports closed the valve has no static
+            // gain (a DC gain of NaN at 5e-324 m^4).
+            Closed(4.9e-18, 1.0),
             "m^4",
         )?;
 
@@ -134,25 +139,25 @@ impl ValveParams {
         check(
             "first_stage.port_depth",
             f.port_depth,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_FIRST_STAGE_WIDTH, MAX_FIRST_STAGE_WIDTH),
             "m",
         )?;
         check(
             "first_stage.jet_width",
             f.jet_width,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_FIRST_STAGE_WIDTH, MAX_FIRST_STAGE_WIDTH),
             "m",
         )?;
         check(
             "first_stage.slot_width",
             f.slot_width,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_FIRST_STAGE_WIDTH, MAX_FIRST_STAGE_WIDTH),
             "m",
         )?;
         check(
             "first_stage.receiver_width",
             f.receiver_width,
-            OpenClosed(0.0, 1.0),
+            Closed(MIN_FIRST_STAGE_WIDTH, MAX_FIRST_STAGE_WIDTH),
             "m",
         )?;
         check(
@@ -169,13 +174,18 @@ impl ValveParams {
         )?;
 
         let s = &self.spool;
-        check("spool.area", s.area, OpenClosed(0.0, 1.0), "m^2")?;
-        check("spool.mass", s.mass, OpenClosed(0.0, 1e3), "kg")?;
+        // A 1.1 mm spool: the smallest servovalve spools are about 2 mm across (Mark-1's
+        // 6.6 mm). Below it the pilot's pressure no longer moves the spool against the
+        // wire, and the linear and nonlinear models part: at 9e-8 m^2 the step settled at
+        // +1.0e-5 m against a DC gain of -1.2e-7 m/V (the model fuzzer's finding).
+        check("spool.area", s.area, Closed(1e-6, 1.0), "m^2")?;
+        // Spools weigh grams (Mark-1's 4.4 g) to a few hundred grams in the largest valves.
+        check("spool.mass", s.mass, OpenClosed(0.0, 10.0), "kg")?;
         check("spool.damping", s.damping, NonNegative, "N s/m")?;
         check(
             "spool.port_discharge_coefficient",
             s.port_discharge_coefficient,
-            Closed(0.0, 1.0),
+            Closed(MIN_DISCHARGE_COEFFICIENT, 1.0),
             "-",
         )?;
         check("spool.port_width", s.port_width, NonNegative, "m")?;
@@ -186,16 +196,19 @@ impl ValveParams {
             "degrees",
         )?;
 
+        // Liquids: from light hydrocarbons (~600 kg/m^3) to mercury (13 600 kg/m^3).
         check(
             "fluid.density",
             self.fluid.density,
-            OpenClosed(0.0, 1e5),
+            Closed(100.0, 2e4),
             "kg/m^3",
         )?;
+        // Liquids: a heavily aerated oil falls to ~1e8 Pa, no liquid below 1e7 Pa (water
+        // 2.2e9, mineral oils 1.4-1.8e9; 1e-30 Pa gave a -3 dB of 711 Hz).
         check(
             "fluid.bulk_modulus",
             self.fluid.bulk_modulus,
-            OpenClosed(0.0, 1e12),
+            Closed(1e7, 1e12),
             "Pa",
         )?;
 
@@ -203,7 +216,9 @@ impl ValveParams {
         check(
             "operating.supply_pressure",
             o.supply_pressure,
-            OpenClosed(0.0, MAX_PRESSURE),
+            // Below 1 bar no servovalve is supplied (the thesis's run at 70-140 bar); at
+            // 7e-253 Pa the transfer function was NaN (the model fuzzer's finding).
+            Closed(MIN_SUPPLY_PRESSURE, MAX_PRESSURE),
             "Pa",
         )?;
         check(
@@ -280,7 +295,9 @@ impl ValveParams {
         check(
             "solver.atol_displacement",
             sv.atol_displacement,
-            OpenClosed(0.0, 1e-3),
+            // Below 1e-18 m, 1e-14 of a 0.1 mm stroke, the error test asks for more than
+            // f64 resolves of the state: at 1e-100 m the integrator failed at the first step.
+            Closed(1e-18, 1e-3),
             "m",
         )?;
         check(
@@ -456,6 +473,17 @@ impl ValveParams {
             },
         )?;
         rule(
+            "first_stage.receiver_width",
+            f.receiver_width,
+            f.receiver_width <= MAX_RECEIVER_TO_JET * f.jet_width,
+            || {
+                format!(
+                    "receiver width must be <= {MAX_RECEIVER_TO_JET} x the jet width ({} m): wider receivers' return orifices (Eq 69) dominate them, and the linearisation about null no longer gives the static gain (at 11 x, 35 % apart; at 20 x, of opposite sign)",
+                    Num(f.jet_width)
+                )
+            },
+        )?;
+        rule(
             "operating.return_pressure",
             o.return_pressure,
             o.return_pressure < o.supply_pressure,
@@ -542,13 +570,36 @@ const MAX_MODULUS: f64 = 1.2e12;
 /// move).
 const MIN_DISCHARGE_COEFFICIENT: f64 = 0.05;
 
-/// Smallest effective area of a series restriction, m^2 (a 1 µm square, far below the
-/// 0.2 mm nozzle's 3e-8 m^2): below it `K = rho / (2 A^2)` overflows.
-const MIN_RESTRICTION_AREA: f64 = 1e-12;
+/// Smallest effective area of a series restriction, m^2 (a 32 µm square, 1/30 of the
+/// Mark-1 nozzle's 2.9e-8 m^2): below it the restriction starves the pilot, which then
+/// ran into the work limit (supply areas of 2e-12 to 4e-11 m^2, the model fuzzer's
+/// finding), and `K = rho / (2 A^2)` overflows at 1e-300.
+const MIN_RESTRICTION_AREA: f64 = 1e-9;
+
+/// Smallest jet, slot and receiver width and port depth, m: nothing is machined or
+/// spark-eroded narrower than a few µm (the thesis's are 0.1-0.21 mm); at 1e-13 m the
+/// linearisation's state matrix was NaN.
+const MIN_FIRST_STAGE_WIDTH: f64 = 1e-6;
+
+/// Largest jet, slot and receiver width and port depth, m: 5 mm, 25 times the thesis's
+/// (a first stage of that size is a second stage); at 13-225 mm port depths the step ran
+/// past the fuzzer's 2 s bound.
+const MAX_FIRST_STAGE_WIDTH: f64 = 5e-3;
+
+/// Lowest supply pressure of the valve, Pa (1 bar).
+const MIN_SUPPLY_PRESSURE: f64 = 1e5;
+
+/// Widest receiver, as a multiple of the jet width (Mark-1: 1.3).
+const MAX_RECEIVER_TO_JET: f64 = 4.0;
 
 /// Smallest laminar resistance, Pa s/m^3: at the pilot's ~4e-6 m^3/s it drops 4e-3 Pa, no
 /// restriction at all; below it the restriction's flow `2 dP / R` overflows.
 const MIN_LAMINAR_RESISTANCE: f64 = 1e3;
+
+/// Largest laminar resistance, Pa s/m^3: at the pilot's ~4e-6 m^3/s it drops 400 bar,
+/// more than any supply; past it the first stage is starved and the wire alone moves the
+/// spool (at 1e15 the step's sign reversed; above 1e17 it hit the work limit).
+const MAX_LAMINAR_RESISTANCE: f64 = 1e13;
 
 /// Largest second-stage body offset, m: the spool strokes of the thesis are 0.2 mm
 /// (Mark-1 at 30 V) and 0.24 mm (Mark-2), so an offset past 0.1 mm leaves no usable
@@ -581,7 +632,7 @@ impl ValveParams {
         check(
             "losses.supply_laminar_resistance",
             l.supply_laminar_resistance,
-            OffOr(MIN_LAMINAR_RESISTANCE, 1e20),
+            OffOr(MIN_LAMINAR_RESISTANCE, MAX_LAMINAR_RESISTANCE),
             "Pa s/m^3, 0 = none",
         )?;
         check(
@@ -593,7 +644,7 @@ impl ValveParams {
         check(
             "losses.return_laminar_resistance",
             l.return_laminar_resistance,
-            OffOr(MIN_LAMINAR_RESISTANCE, 1e20),
+            OffOr(MIN_LAMINAR_RESISTANCE, MAX_LAMINAR_RESISTANCE),
             "Pa s/m^3, 0 = none",
         )?;
         check(
@@ -626,7 +677,9 @@ impl ValveParams {
         check(
             "losses.spool_leakage_conductance",
             l.spool_leakage_conductance,
-            OffOr(1e-20, 1e-6),
+            // At 1e-11 the leak at 70 bar (4 l/min) exceeds the pilot's whole flow; from
+            // 1.5e-10 the step and the linearisation disagreed in sign (the model fuzzer).
+            OffOr(1e-20, 1e-11),
             "m^3/(s Pa), 0 = none",
         )?;
         // Past x0 the jet's edge passes the slot's edge with the deflector unstressed: a
@@ -728,7 +781,8 @@ impl ValveParams {
         check(
             "second_stage.rated_voltage",
             s.rated_voltage,
-            Closed(0.1, 1e4),
+            // Piezo drives reach about 1 kV (thick stacks; the thesis's bimorphs 30 V).
+            Closed(0.1, 1e3),
             "V",
         )?;
         check(

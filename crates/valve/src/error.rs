@@ -30,20 +30,11 @@ pub enum ValveError {
         /// What the solver said.
         message: String,
     },
-    /// A parameter set whose fastest mode no integrator can resolve.
-    #[error(
-        "the model cannot be integrated: its {quantity} is {rate:.3e} 1/s (at most {limit:e} 1/s); from {parameters}"
-    )]
-    Intractable {
-        /// Which characteristic rate.
-        quantity: String,
-        /// Its value, 1/s.
-        rate: f64,
-        /// The largest allowed, 1/s.
-        limit: f64,
-        /// The parameters that make it, with their values.
-        parameters: String,
-    },
+    /// A quantity the model derives from its parameters (a stiffness constant, a
+    /// characteristic rate) out of its range ([`crate::derived`]): names the input key
+    /// that makes it so.
+    #[error(transparent)]
+    Derived(Box<crate::derived::Refusal>),
     /// A response could not be measured (e.g. no −3 dB crossing in the range).
     #[error("response: {message}")]
     Response {

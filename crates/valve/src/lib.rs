@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod datasheet;
+pub mod derived;
 pub mod design;
 mod error;
 pub mod input;
@@ -28,7 +29,6 @@ pub mod model;
 pub mod response;
 pub mod rest;
 pub mod simulate;
-pub mod tractable;
 pub mod tradeoff;
 
 pub use error::ValveError;

@@ -121,16 +121,6 @@ impl ValveModel {
         p.validate()?;
         let assembly = Assembly::from_params(p);
         let compliances = assembly.compliances();
-        let stiffness = compliances.stiffnesses()?;
-        let hysteresis = match p.hysteresis.model {
-            HysteresisModel::None => None,
-            HysteresisModel::BoucWen => Some(BoucWen {
-                alpha: p.hysteresis.alpha,
-                beta: p.hysteresis.beta,
-                gamma: p.hysteresis.gamma,
-                d_v: p.hysteresis.d_v.unwrap_or(compliances.k1),
-            }),
-        };
         let metering = Metering::of(p);
         let spool_flow_stiffness =
             metering.no_load_stiffness(p.operating.supply_pressure, p.operating.return_pressure);
@@ -141,17 +131,18 @@ impl ValveModel {
             .and_then(Mechanisms::jet_pressure)
             .unwrap_or(p.operating.supply_pressure);
         let kff = flow_force.stiffness(jet_pressure)?;
+        crate::derived::check(p, &flow_force)?;
+        let stiffness = compliances.stiffnesses()?;
+        let hysteresis = match p.hysteresis.model {
+            HysteresisModel::None => None,
+            HysteresisModel::BoucWen => Some(BoucWen {
+                alpha: p.hysteresis.alpha,
+                beta: p.hysteresis.beta,
+                gamma: p.hysteresis.gamma,
+                d_v: p.hysteresis.d_v.unwrap_or(compliances.k1),
+            }),
+        };
         let deflector_damping = mechanisms::deflector_damping(p, stiffness.k5, kff);
-        crate::tractable::check(
-            p,
-            &stiffness,
-            kff,
-            spool_flow_stiffness,
-            orifices.coefficient,
-        )?;
-        if let Some(m) = &mechanisms {
-            m.check_tractable(p, deflector_damping)?;
-        }
         let mut model = Self {
             compliances,
             stiffness,

@@ -39,16 +39,26 @@ pub struct SimulateArgs {
     /// Output sample rate, Hz (or `10kHz`).
     #[arg(long, default_value_t = 10_000.0, value_parser = crate::common::hertz)]
     pub rate: f64,
+    /// With `--input step`: the step's raised-cosine ramp, s (or `0.1ms`); 0 is a true
+    /// step. Default 0.1 ms, the amplifier's slew that `phsv step` applies.
+    #[arg(long, value_parser = crate::common::seconds)]
+    pub rise: Option<f64>,
 }
 
 /// Run `phsv simulate`.
 pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let p = a.common.params()?;
     let m = model(&p)?;
+    if let (Some(rise), false) = (a.rise, a.input == Signal::Step) {
+        bail!(
+            "--rise {rise} s has no effect with --input {}: it shapes the step only",
+            format!("{:?}", a.input).to_lowercase()
+        );
+    }
     let input = match a.input {
         Signal::Step => Input::Step {
             amplitude: a.amplitude,
-            rise: response::STEP_RISE,
+            rise: a.rise.unwrap_or(response::STEP_RISE),
         },
         Signal::Sine => Input::Sine {
             amplitude: a.amplitude,

@@ -26,6 +26,7 @@ use crate::linear::operating::{OperatingPoint, equilibrium};
 use crate::metering::{Metering, Ports};
 use crate::model::{NSTATES, ValveModel, idx};
 use crate::simulate::{SimOptions, SolverStats, simulate};
+use phsv_params::display::Num;
 use serde::Serialize;
 
 /// The no-load flow test.
@@ -79,6 +80,9 @@ pub struct PressureTest {
     pub pressure_gain: Option<f64>,
     /// Why the gain is unbounded, if it is.
     pub note: Option<String>,
+    /// Demand levels left out because the spool closes every metering edge there, so
+    /// that no blocked-port pressure is defined.
+    pub undefined_points: usize,
 }
 
 /// The internal leakage test.
@@ -222,6 +226,23 @@ pub fn flow_test(model: &ValveModel, bench: &Bench) -> Result<FlowTest, ValveErr
             hyst = hyst.max((a - b).abs());
         }
     }
+    // A spool that opens no metering edge over the rated signal (a lap past its stroke)
+    // passes no flow: it has no gain, linearity or symmetry to give.
+    let s = &model.params().second_stage;
+    if !(rated > 0.0 && kp.abs().max(kn.abs()) > 0.0 && k != 0.0) {
+        return Err(ValveError::Response {
+            message: format!(
+                "no-load flow test: the spool passes no flow over ±{} V (rated flow {} m^3/s): second_stage.lap = {} m against a spool stroke of {} m at the rated signal opens no metering edge",
+                Num(vr),
+                Num(rated),
+                Num(s.lap),
+                Num(tr
+                    .states
+                    .iter()
+                    .fold(0.0f64, |a, y| a.max(y[idx::XS].abs())))
+            ),
+        });
+    }
     let test_drop = ports.supply - ports.ret;
     let rated_drop = model.params().second_stage.rated_pressure_drop;
     Ok(FlowTest {
@@ -295,14 +316,23 @@ pub fn pressure_test(model: &ValveModel, bench: &Bench) -> Result<PressureTest, 
     let voltage: Vec<f64> = (0..n)
         .map(|k| span * (2.0 * k as f64 / (n - 1) as f64 - 1.0))
         .collect();
-    let (mut xs, mut pa, mut pb) = (vec![], vec![], vec![]);
+    // A demand whose spool closes every metering edge (a lapped spool without radial
+    // clearance) has no blocked-port pressure: any between P_r and P_s holds. Such
+    // points are left out, and counted, rather than given a number that is no answer.
+    let (mut kept, mut xs, mut pa, mut pb) = (vec![], vec![], vec![], vec![]);
+    let mut undefined = 0;
     for &v in &voltage {
-        let (x, load) = blocked(model, v)?;
-        let (a, b) = load.unwrap_or((f64::NAN, f64::NAN));
-        xs.push(x[idx::XS]);
-        pa.push(a);
-        pb.push(b);
+        match blocked(model, v)? {
+            (x, Some((a, b))) => {
+                kept.push(v);
+                xs.push(x[idx::XS]);
+                pa.push(a);
+                pb.push(b);
+            }
+            (_, None) => undefined += 1,
+        }
     }
+    let voltage = kept;
     let window = 0.4 * (ports.supply - ports.ret);
     let (gv, gp): (Vec<f64>, Vec<f64>) = voltage
         .iter()
@@ -343,6 +373,7 @@ pub fn pressure_test(model: &ValveModel, bench: &Bench) -> Result<PressureTest, 
         load_pressure_b: pb,
         pressure_gain,
         note,
+        undefined_points: undefined,
     })
 }
 

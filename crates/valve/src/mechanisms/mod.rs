@@ -25,7 +25,6 @@ pub mod restriction;
 pub use first_stage::{LossyFirstStage, PortFlows};
 pub use restriction::Restriction;
 
-use crate::ValveError;
 use phsv_jet::orifice::Orifices;
 use phsv_params::{DampingReading, ValveParams};
 use serde::Serialize;
@@ -118,64 +117,6 @@ impl Mechanisms {
             };
         }
         m
-    }
-
-    /// The characteristic rates the mechanisms add (as [`crate::tractable`] checks the
-    /// model's), refused above [`crate::tractable::MAX_RATE`]: the deflector damping
-    /// rate with `c_d` as read (`c_d / m_d`), the spool friction rate at zero velocity
-    /// (`(c_s + c_v + F_c / v_c) / m_s`) and the leakage relaxation of a control chamber
-    /// (`beta_f G / V`).
-    pub fn check_tractable(
-        &self,
-        p: &ValveParams,
-        deflector_damping: f64,
-    ) -> Result<(), ValveError> {
-        let l = &p.losses;
-        let v = p.first_stage.volume_a.min(p.first_stage.volume_b);
-        let rates = [
-            (
-                "deflector damping rate c_d / m_d (c_d as losses.deflector_damping_reading reads it)",
-                deflector_damping / p.deflector.mass,
-                format!(
-                    "deflector.damping = {:.4e} read as {:?} = {:.4e} N s/m, deflector.mass = {:.4e} kg",
-                    p.deflector.damping,
-                    l.deflector_damping_reading,
-                    deflector_damping,
-                    p.deflector.mass
-                ),
-            ),
-            (
-                "spool friction rate (c_s + c_v + F_c / v_c) / m_s",
-                (p.spool.damping + self.viscous + self.coulomb / self.coulomb_velocity)
-                    / p.spool.mass,
-                format!(
-                    "losses.spool_viscous_friction = {:.4e} N s/m, losses.spool_coulomb_friction = {:.4e} N, losses.coulomb_velocity = {:.4e} m/s, spool.mass = {:.4e} kg",
-                    self.viscous, self.coulomb, self.coulomb_velocity, p.spool.mass
-                ),
-            ),
-            (
-                "leakage rate beta_f G / V",
-                p.fluid.bulk_modulus * self.leakage / v,
-                format!(
-                    "losses.spool_leakage_conductance = {:.4e} m^3/(s Pa), fluid.bulk_modulus = {:.4e} Pa, first_stage.volume_a/b = {:.4e}/{:.4e} m^3",
-                    self.leakage,
-                    p.fluid.bulk_modulus,
-                    p.first_stage.volume_a,
-                    p.first_stage.volume_b
-                ),
-            ),
-        ];
-        for (quantity, rate, parameters) in rates {
-            if !(rate.is_finite() && rate <= crate::tractable::MAX_RATE) {
-                return Err(ValveError::Intractable {
-                    quantity: quantity.into(),
-                    rate,
-                    limit: crate::tractable::MAX_RATE,
-                    parameters,
-                });
-            }
-        }
-        Ok(())
     }
 
     /// The first stage with its restrictions and recovery, if they (or a leakage) are on.
