@@ -115,6 +115,35 @@ const ASSEMBLY: &[Input] = &[
     ),
 ];
 
+/// The keys of the oil column's rate (Eqs 74–76).
+const OIL_COLUMN: &[Input] = &[
+    input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
+    input!("spool.area", "m^2", spool.area),
+    input!("first_stage.volume_a", "m^3", first_stage.volume_a),
+    input!("first_stage.volume_b", "m^3", first_stage.volume_b),
+    input!("spool.mass", "kg", spool.mass),
+];
+
+/// The keys of the port pressures' rate (Eqs 67–75).
+const PORT_PRESSURES: &[Input] = &[
+    input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
+    input!("fluid.density", "kg/m^3", fluid.density),
+    input!("first_stage.volume_a", "m^3", first_stage.volume_a),
+    input!("first_stage.volume_b", "m^3", first_stage.volume_b),
+    input!("first_stage.port_depth", "m", first_stage.port_depth),
+    input!(
+        "first_stage.receiver_width",
+        "m",
+        first_stage.receiver_width
+    ),
+    input!(
+        "first_stage.discharge_coefficient",
+        "-",
+        first_stage.discharge_coefficient
+    ),
+    input!("solver.laminar_pressure", "Pa", solver.laminar_pressure),
+];
+
 /// The quantities a rule reads, computed from a parameter set by the model's own laws.
 struct Basis {
     /// `D / (k2 n3)`.
@@ -146,10 +175,7 @@ impl Basis {
         };
         let orifices = Orifices::of(p);
         let mechanisms = Mechanisms::new(p, orifices);
-        let jet_pressure = mechanisms
-            .as_ref()
-            .and_then(Mechanisms::jet_pressure)
-            .unwrap_or(p.operating.supply_pressure);
+        let jet_pressure = mechanisms::jet_pressure(p, mechanisms.as_ref());
         let (ps, pr) = (p.operating.supply_pressure, p.operating.return_pressure);
         let null_imbalance = mechanisms.as_ref().map_or(0.0, |m| {
             let Some(f) = m.first_stage() else {
@@ -219,6 +245,28 @@ fn max_volume(p: &ValveParams) -> f64 {
     p.first_stage.volume_a.max(p.first_stage.volume_b)
 }
 
+/// A characteristic rate refused above [`MAX_RATE`] only.
+const fn rate(
+    quantity: &'static str,
+    inputs: &'static [Input],
+    with_assembly: bool,
+    applies: fn(&ValveParams) -> bool,
+    eval: fn(&ValveParams, &Basis) -> f64,
+) -> Rule {
+    Rule {
+        quantity,
+        unit: "1/s",
+        lower: 0.0,
+        upper: MAX_RATE,
+        too_high: INTEGRABLE,
+        too_low: "",
+        inputs,
+        with_assembly,
+        applies,
+        eval,
+    }
+}
+
 const RULES: &[Rule] = &[
     Rule {
         quantity: "relative compliance determinant D / (k2 n3) (Eq 49)",
@@ -232,14 +280,9 @@ const RULES: &[Rule] = &[
         applies: always,
         eval: |_, b| b.relative_determinant,
     },
-    Rule {
-        quantity: "deflector stiffness rate sqrt(|k5 + K_ff| / m_d)",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+    rate(
+        "deflector stiffness rate sqrt(|k5 + K_ff| / m_d)",
+        &[
             input!("deflector.mass", "kg", deflector.mass),
             input!(
                 "flow_force.stiffness_per_bar",
@@ -248,33 +291,23 @@ const RULES: &[Rule] = &[
             ),
             input!("operating.supply_pressure", "Pa", operating.supply_pressure),
         ],
-        with_assembly: true,
-        applies: always,
-        eval: |p, b| ((b.k5 + b.kff).abs() / p.deflector.mass).sqrt(),
-    },
-    Rule {
-        quantity: "deflector damping rate c_d / m_d",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+        true,
+        always,
+        |p, b| ((b.k5 + b.kff).abs() / p.deflector.mass).sqrt(),
+    ),
+    rate(
+        "deflector damping rate c_d / m_d",
+        &[
             input!("deflector.damping", "N s/m", deflector.damping),
             input!("deflector.mass", "kg", deflector.mass),
         ],
-        with_assembly: false,
-        applies: always,
-        eval: |p, b| b.deflector_damping / p.deflector.mass,
-    },
-    Rule {
-        quantity: "spool stiffness rate sqrt(|n6 + K_sf| / m_s)",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+        false,
+        always,
+        |p, b| b.deflector_damping / p.deflector.mass,
+    ),
+    rate(
+        "spool stiffness rate sqrt(|n6 + K_sf| / m_s)",
+        &[
             input!("spool.mass", "kg", spool.mass),
             input!("spool.port_width", "m", spool.port_width),
             input!(
@@ -284,46 +317,30 @@ const RULES: &[Rule] = &[
             ),
             input!("operating.supply_pressure", "Pa", operating.supply_pressure),
         ],
-        with_assembly: true,
-        applies: always,
-        eval: |p, b| ((b.n6 + b.ksf).abs() / p.spool.mass).sqrt(),
-    },
-    Rule {
-        quantity: "spool damping rate c_s / m_s",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+        true,
+        always,
+        |p, b| ((b.n6 + b.ksf).abs() / p.spool.mass).sqrt(),
+    ),
+    rate(
+        "spool damping rate c_s / m_s",
+        &[
             input!("spool.damping", "N s/m", spool.damping),
             input!("spool.mass", "kg", spool.mass),
         ],
-        with_assembly: false,
-        applies: always,
-        eval: |p, _| p.spool.damping / p.spool.mass,
-    },
-    Rule {
-        quantity: "fastest oil-column rate sqrt(beta_f A_s^2 / (V m_s))",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
-            input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
-            input!("spool.area", "m^2", spool.area),
-            input!("first_stage.volume_a", "m^3", first_stage.volume_a),
-            input!("first_stage.volume_b", "m^3", first_stage.volume_b),
-            input!("spool.mass", "kg", spool.mass),
-        ],
-        with_assembly: false,
-        applies: always,
-        eval: |p, _| {
+        false,
+        always,
+        |p, _| p.spool.damping / p.spool.mass,
+    ),
+    rate(
+        "fastest oil-column rate sqrt(beta_f A_s^2 / (V m_s))",
+        OIL_COLUMN,
+        false,
+        always,
+        |p, _| {
             (p.fluid.bulk_modulus * p.spool.area * p.spool.area / (min_volume(p) * p.spool.mass))
                 .sqrt()
         },
-    },
+    ),
     Rule {
         quantity: "slowest oil-column rate sqrt(beta_f A_s^2 / (V m_s))",
         unit: "1/s",
@@ -331,13 +348,7 @@ const RULES: &[Rule] = &[
         upper: f64::INFINITY,
         too_high: "",
         too_low: "below a 1 Hz mode the chambers no longer drive the spool within a servovalve's band",
-        inputs: &[
-            input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
-            input!("spool.area", "m^2", spool.area),
-            input!("first_stage.volume_a", "m^3", first_stage.volume_a),
-            input!("first_stage.volume_b", "m^3", first_stage.volume_b),
-            input!("spool.mass", "kg", spool.mass),
-        ],
+        inputs: OIL_COLUMN,
         with_assembly: false,
         applies: always,
         eval: |p, _| {
@@ -345,38 +356,16 @@ const RULES: &[Rule] = &[
                 .sqrt()
         },
     },
-    Rule {
-        quantity: "fastest port-pressure rate beta_f / V C R_w 1.25 / sqrt(p_t)",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
-            input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
-            input!("fluid.density", "kg/m^3", fluid.density),
-            input!("first_stage.volume_a", "m^3", first_stage.volume_a),
-            input!("first_stage.volume_b", "m^3", first_stage.volume_b),
-            input!("first_stage.port_depth", "m", first_stage.port_depth),
-            input!(
-                "first_stage.receiver_width",
-                "m",
-                first_stage.receiver_width
-            ),
-            input!(
-                "first_stage.discharge_coefficient",
-                "-",
-                first_stage.discharge_coefficient
-            ),
-            input!("solver.laminar_pressure", "Pa", solver.laminar_pressure),
-        ],
-        with_assembly: false,
-        applies: always,
-        eval: |p, b| {
+    rate(
+        "fastest port-pressure rate beta_f / V C R_w 1.25 / sqrt(p_t)",
+        PORT_PRESSURES,
+        false,
+        always,
+        |p, b| {
             p.fluid.bulk_modulus / min_volume(p) * b.c * p.first_stage.receiver_width * 1.25
                 / p.solver.laminar_pressure.sqrt()
         },
-    },
+    ),
     Rule {
         quantity: "slowest port-pressure rate beta_f / V C R_w 1.25 / sqrt(p_t)",
         unit: "1/s",
@@ -384,24 +373,7 @@ const RULES: &[Rule] = &[
         upper: f64::INFINITY,
         too_high: "",
         too_low: "below a 1 Hz mode the first stage's flows no longer set its pressures within a servovalve's band",
-        inputs: &[
-            input!("fluid.bulk_modulus", "Pa", fluid.bulk_modulus),
-            input!("fluid.density", "kg/m^3", fluid.density),
-            input!("first_stage.volume_a", "m^3", first_stage.volume_a),
-            input!("first_stage.volume_b", "m^3", first_stage.volume_b),
-            input!("first_stage.port_depth", "m", first_stage.port_depth),
-            input!(
-                "first_stage.receiver_width",
-                "m",
-                first_stage.receiver_width
-            ),
-            input!(
-                "first_stage.discharge_coefficient",
-                "-",
-                first_stage.discharge_coefficient
-            ),
-            input!("solver.laminar_pressure", "Pa", solver.laminar_pressure),
-        ],
+        inputs: PORT_PRESSURES,
         with_assembly: false,
         applies: always,
         eval: |p, b| {
@@ -452,14 +424,9 @@ const RULES: &[Rule] = &[
         applies: |p| p.losses.is_active(),
         eval: |_, b| b.null_imbalance,
     },
-    Rule {
-        quantity: "spool friction rate (c_s + c_v + F_c / v_c) / m_s",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+    rate(
+        "spool friction rate (c_s + c_v + F_c / v_c) / m_s",
+        &[
             input!(
                 "losses.spool_viscous_friction",
                 "N s/m",
@@ -474,24 +441,19 @@ const RULES: &[Rule] = &[
             input!("spool.damping", "N s/m", spool.damping),
             input!("spool.mass", "kg", spool.mass),
         ],
-        with_assembly: false,
-        applies: |p| p.losses.is_active(),
-        eval: |p, _| {
+        false,
+        |p| p.losses.is_active(),
+        |p, _| {
             let l = &p.losses;
             (p.spool.damping
                 + l.spool_viscous_friction
                 + l.spool_coulomb_friction / l.coulomb_velocity)
                 / p.spool.mass
         },
-    },
-    Rule {
-        quantity: "leakage rate beta_f G / V",
-        unit: "1/s",
-        lower: 0.0,
-        upper: MAX_RATE,
-        too_high: INTEGRABLE,
-        too_low: "",
-        inputs: &[
+    ),
+    rate(
+        "leakage rate beta_f G / V",
+        &[
             input!(
                 "losses.spool_leakage_conductance",
                 "m^3/(s Pa)",
@@ -501,10 +463,10 @@ const RULES: &[Rule] = &[
             input!("first_stage.volume_a", "m^3", first_stage.volume_a),
             input!("first_stage.volume_b", "m^3", first_stage.volume_b),
         ],
-        with_assembly: false,
-        applies: |p| p.losses.is_active(),
-        eval: |p, _| p.fluid.bulk_modulus * p.losses.spool_leakage_conductance / min_volume(p),
-    },
+        false,
+        |p| p.losses.is_active(),
+        |p, _| p.fluid.bulk_modulus * p.losses.spool_leakage_conductance / min_volume(p),
+    ),
 ];
 
 impl Rule {

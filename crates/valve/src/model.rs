@@ -126,10 +126,7 @@ impl ValveModel {
             metering.no_load_stiffness(p.operating.supply_pressure, p.operating.return_pressure);
         let orifices = Orifices::of(p);
         let mechanisms = Mechanisms::new(p, orifices);
-        let jet_pressure = mechanisms
-            .as_ref()
-            .and_then(Mechanisms::jet_pressure)
-            .unwrap_or(p.operating.supply_pressure);
+        let jet_pressure = mechanisms::jet_pressure(p, mechanisms.as_ref());
         let kff = flow_force.stiffness(jet_pressure)?;
         crate::derived::check(p, &flow_force)?;
         let stiffness = compliances.stiffnesses()?;

@@ -176,6 +176,14 @@ impl Mechanisms {
     }
 }
 
+/// Pressure of the flow-force law: the jet's drop with a supply or drain restriction,
+/// else `P_s` (Eqs 61–62).
+pub fn jet_pressure(p: &ValveParams, mechanisms: Option<&Mechanisms>) -> f64 {
+    mechanisms
+        .and_then(Mechanisms::jet_pressure)
+        .unwrap_or(p.operating.supply_pressure)
+}
+
 /// Deflector damping coefficient, N s/m, from `deflector.damping` read as
 /// `losses.deflector_damping_reading` says: as given (N s/m), or as the damping ratio
 /// `zeta` of the deflector on its null stiffness, `2 zeta sqrt((k5 + K_ff) m_d)`.
