@@ -67,7 +67,7 @@ def test_unknown_key_raises_value_error_naming_it():
 @pytest.mark.parametrize(
     "key, value, pattern",
     [
-        ("operating.supply_pressure", -1.0, r"`operating\.supply_pressure` = -1: must be finite and > 0"),
+        ("operating.supply_pressure", -1.0, r"`operating\.supply_pressure` = -1: must be finite and >= 100000 and <= 1e9"),
         ("operating.supply_pressure", math.nan, r"`operating\.supply_pressure` = NaN"),
         ("bimorph.free_length", math.inf, r"`bimorph\.free_length` = inf"),
         ("first_stage.slot_width", 0.2e-3, r"first_stage\.slot_width"),
