@@ -4,18 +4,20 @@
 //! decades), one time in eight beyond it (a decade past a bound, or down to 1e-300 and
 //! the subnormals, to reach the refusals at the edges). The set must either be refused
 //! or give answers that are answers: a step response, the linear analysis, a trajectory,
-//! the FMU's `doStep` and, one draw in eight, the datasheet.
+//! the FMU's `doStep` and, one draw in eight each, the calibration's evaluation of one
+//! measured point and the datasheet.
 //!
 //! Invariants checked on every accepted set (a broken one is a wrong result, not a
 //! refusal): the step's record and figures finite; the spool within ±0.1 m (no
 //! servovalve spool travels further); the control pressures within `[−0.5 P_s, 2 P_s]`
 //! (the first stage is a pair of orifices between `P_s` and `P_r`, overshoot included);
-//! the steady state of the same sign as the linear model's DC gain while the deflector
-//! stays within twice the receivers' width (past it the first-stage laws no longer
+//! a small step's (1 % of the rated signal) steady state of the same sign as the linear
+//! model's DC gain while the rated step's deflector stays within twice the receivers' width (past it the first-stage laws no longer
 //! describe the valve, and the draw counts as a refusal of its own); the linear
 //! bandwidth finite and positive; 20 FMU communication steps of a drawn size (1e-6 to
-//! 1e-2 s) each advancing time, with finite outputs in the same envelopes; every number
-//! of the datasheet finite. A refusal that prints NaN or inf must name a drawn key.
+//! 1e-2 s) each advancing time, with finite outputs in the same envelopes; the
+//! calibration point's model value and every number of the datasheet finite. A refusal
+//! that prints NaN or inf must name a drawn key.
 //!
 //! Not an invariant: a −3 dB that rises with the supply pressure. Mark-1's does (29.7,
 //! 35.3 and 41.2 Hz at 70, 100 and 140 bar in this model), but Eq 140 gives
@@ -161,10 +163,19 @@ pub fn read_model(input: &[u8]) -> Result<(), String> {
     if travel > 2.0 * p.first_stage.receiver_width {
         return Err("beyond the first stage's travel".into());
     }
-    if s.steady_state * an.dc_gain * amplitude < 0.0 {
+    // The linearisation is owed the sign of a small step (1 % of the rated signal), not
+    // of the rated one: a valve whose pilot barely drives its spool can reverse at large
+    // signal while both models agree near null (spool.area = 1.2e-5 m^2 at 5.7 bar: a DC
+    // gain of -2.9e-6 m/V, -3.1e-6 m/V from a 0.3 V step, +5.4e-7 m/V from a 30 V one).
+    // A small step the solver cannot resolve owes nothing.
+    if let Ok(small) = step(&m, 0.01 * amplitude, 0.05)
+        && small.steady_state * an.dc_gain < 0.0
+    {
         return broken(format!(
-            "step steady state {:e} m against the linear DC gain {:e} m/V",
-            s.steady_state, an.dc_gain
+            "a {} V step's steady state {:e} m against the linear DC gain {:e} m/V",
+            0.01 * amplitude,
+            small.steady_state,
+            an.dc_gain
         ));
     }
     // The control pressures over the same step, from the trajectory.
@@ -217,6 +228,23 @@ pub fn read_model(input: &[u8]) -> Result<(), String> {
         let ok = |x: f64| x.is_finite() && (-0.5 * ps..=2.0 * ps).contains(&x);
         if !(out.iter().all(|v| v.is_finite()) && out[0].abs() <= 0.1 && ok(out[2]) && ok(out[3])) {
             return broken(format!("FMU outputs {out:?} after step {k} of {h:e} s"));
+        }
+    }
+    // One draw in eight: the calibration's own evaluation of one measured point (a step's
+    // steady state at the drawn valve's pressure and rated signal), finite.
+    if fnv(input) % 8 == 4 {
+        let text = format!(
+            "[[point]]\nid = \"fuzz\"\nquantity = \"step_steady_state_m\"\nsupply_pressure_pa = {:e}\namplitude_v = {amplitude:e}\nvalue = 1e-4\nunit = \"m\"\n",
+            p.operating.supply_pressure
+        );
+        let m = phsv_calibrate::Measurements::parse(&text, std::path::Path::new("fuzz.toml"))
+            .map_err(|e| sig(&e))?;
+        let plan = phsv_calibrate::evaluate::Plan::of(&m);
+        for e in &plan.experiments {
+            let values = phsv_calibrate::evaluate::run(e, &p, &m).map_err(|e| sig(&e))?;
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                return broken(format!("calibration point value {v}"));
+            }
         }
     }
     // One draw in eight: the whole datasheet, every number in it finite.

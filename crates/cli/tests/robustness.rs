@@ -65,12 +65,10 @@ fn ok_in(dir: &Path, args: &[&str]) -> String {
 #[test]
 fn h1_intractable_parameters_are_named() {
     for (set, name) in [
-        ("spool.mass=1e-300", "spool.mass"),
         ("deflector.damping=1e300", "deflector.damping"),
         ("spool.damping=1e300", "spool.damping"),
         ("flow_force.stiffness_per_bar=1e300", "K_ff"),
         ("spool.port_width=1e300", "spool.port_width"),
-        ("deflector.mass=1e-300", "deflector.mass"),
         ("first_stage.volume_a=1e-300", "first_stage.volume_a"),
     ] {
         refused(&["linear", "--set", set], &["cannot be integrated", name]);
@@ -618,13 +616,14 @@ fn issue30_u2_derived_quantities_name_the_input_key() {
         &[
             "linear",
             "--set",
-            "spool.mass=1e-300",
+            "spool.damping=1e6",
             "--set",
-            "spool.port_width=2mm",
+            "spool.mass=3e-3",
         ],
         &[
-            "`spool.mass` = 1e-300 kg",
-            "spool.port_width = 0.002 m (mark1: 0.00224)",
+            "`spool.damping` = 1e6 N s/m",
+            "spool damping rate",
+            "spool.mass = 0.003 kg (mark1: 0.0044)",
         ],
     );
 }

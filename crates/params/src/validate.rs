@@ -108,7 +108,9 @@ impl ValveParams {
         )?;
         // A deflector is a small part (Mark-1's 0.77 g): past 1 kg a step no longer
         // settles (648 kg with a stiff supply restriction gave a step of the wrong sign).
-        check("deflector.mass", d.mass, OpenClosed(0.0, 1.0), "kg")?;
+        // ... and past 1 mg down the deflector's mode is too stiff to integrate in time
+        // (1e-11 kg: a 2.3 s step, the fuzzer's bound is 2 s).
+        check("deflector.mass", d.mass, Closed(1e-6, 1.0), "kg")?;
         check("deflector.damping", d.damping, NonNegative, "N s/m")?;
 
         let w = &self.feedback_wire;
@@ -179,8 +181,9 @@ impl ValveParams {
         // wire, and the linear and nonlinear models part: at 9e-8 m^2 the step settled at
         // +1.0e-5 m against a DC gain of -1.2e-7 m/V (the model fuzzer's finding).
         check("spool.area", s.area, Closed(1e-6, 1.0), "m^2")?;
-        // Spools weigh grams (Mark-1's 4.4 g) to a few hundred grams in the largest valves.
-        check("spool.mass", s.mass, OpenClosed(0.0, 10.0), "kg")?;
+        // Spools weigh from tens of milligrams in miniature valves to a few hundred grams
+        // in the largest (Mark-1's 4.4 g).
+        check("spool.mass", s.mass, Closed(1e-5, 10.0), "kg")?;
         check("spool.damping", s.damping, NonNegative, "N s/m")?;
         check(
             "spool.port_discharge_coefficient",
@@ -752,7 +755,9 @@ impl ValveParams {
         check(
             "second_stage.viscosity",
             s.viscosity,
-            OpenClosed(0.0, 10.0),
+            // The thinnest liquids, ~3e-4 Pa s (water 1e-3, HLP-32 0.028): at 5e-324 the
+            // clearance leakage h^3 / mu overflowed and the FMU's load flows were NaN.
+            Closed(1e-4, 10.0),
             "Pa s",
         )?;
         for (k, v) in [
