@@ -82,16 +82,17 @@ pub struct Refusal {
     pub inputs: String,
 }
 
-/// One input of a derived quantity: its key, unit and field.
+/// One input of a derived quantity: its key, unit, and how to read and write it.
 struct Input {
     key: &'static str,
     unit: &'static str,
-    field: fn(&mut ValveParams) -> &mut f64,
+    get: fn(&ValveParams) -> f64,
+    set: fn(&mut ValveParams, f64),
 }
 
 macro_rules! input {
     ($key:literal, $unit:literal, $($f:ident).+) => {
-        Input { key: $key, unit: $unit, field: |p| &mut p.$($f).+ }
+        Input { key: $key, unit: $unit, get: |p| p.$($f).+, set: |p, v| p.$($f).+ = v }
     };
 }
 
@@ -523,12 +524,12 @@ fn decades(v: f64, reference: f64) -> f64 {
 
 fn refusal(rule: &Rule, p: &ValveParams, flow_force: &FlowForce, value: f64) -> ValveError {
     let reference = ValveParams::default();
-    let own = |i: &Input| *(i.field)(&mut p.clone());
-    let mark1 = |i: &Input| *(i.field)(&mut reference.clone());
+    let own = |i: &Input| (i.get)(p);
+    let mark1 = |i: &Input| (i.get)(&reference);
     // The inputs whose return to mark1's value repairs the quantity.
     let repairs = |i: &Input| {
         let mut q = p.clone();
-        *(i.field)(&mut q) = mark1(i);
+        (i.set)(&mut q, mark1(i));
         // The parameter set's own linear law follows its key; a table stays.
         let force = if *flow_force == FlowForce::linear(p) {
             FlowForce::linear(&q)
