@@ -231,7 +231,8 @@ pub fn step<'py>(
 ///
 /// Returns ``frequency_hz``, ``magnitude`` (spool displacement per volt) [m/V] and
 /// ``phase_deg`` (unwrapped) arrays and the scalars ``bandwidth_3db_hz``,
-/// ``phase_90_hz``, ``low_frequency_gain`` [m/V], ``supply_pressure`` [Pa],
+/// ``phase_90_hz`` (with the delay), ``phase_90_without_delay_hz`` (the valve's own lag;
+/// ``None`` beyond the sweep), ``low_frequency_gain`` [m/V], ``supply_pressure`` [Pa],
 /// ``amplitude`` [V] and ``method``.
 #[pyfunction]
 #[pyo3(signature = (p = None, amplitude = 30.0, points = 30, method = "stepped"))]
@@ -270,6 +271,10 @@ pub fn bode<'py>(
     )?;
     d.set_item("bandwidth_3db_hz", c.bandwidth.bandwidth_3db_hz)?;
     d.set_item("phase_90_hz", c.bandwidth.phase_90_hz)?;
+    d.set_item(
+        "phase_90_without_delay_hz",
+        c.bandwidth.phase_90_without_delay_hz,
+    )?;
     d.set_item("low_frequency_gain", c.bandwidth.low_frequency_gain)?;
     d.set_item("supply_pressure", c.supply_pressure)?;
     d.set_item("amplitude", amplitude)?;
@@ -311,7 +316,7 @@ fn matrices<'py>(py: Python<'py>, ss: &StateSpace, d: &Bound<'py, PyDict>) -> Re
 /// Returns ``A`` (6x6), ``B`` (6x1), ``C`` (1x6), ``D`` (1x1), ``delay``, ``states``,
 /// ``poles`` and ``zeros`` (complex arrays, rad/s), ``gain`` (of
 /// ``K prod(s - z)/prod(s - p)``), ``dc_gain`` [m/V], ``bandwidth_3db_hz``,
-/// ``phase_90_hz`` (with the delay) and ``reduced`` (``gain``, ``pole``,
+/// ``phase_90_hz`` (with the delay), ``phase_90_without_delay_hz`` and ``reduced`` (``gain``, ``pole``,
 /// ``steady_state_gain``, ``bandwidth_hz``: Eqs 137-140); with ``"analytic"`` also
 /// ``numerator``/``denominator`` (Eq 130, highest power first) and
 /// ``flow_coefficients`` (Eqs 83, 96-98).
@@ -365,6 +370,7 @@ pub fn linear<'py>(
     d.set_item("dc_gain", dc)?;
     d.set_item("bandwidth_3db_hz", bw.bandwidth_3db_hz)?;
     d.set_item("phase_90_hz", bw.phase_90_hz)?;
+    d.set_item("phase_90_without_delay_hz", bw.phase_90_without_delay_hz)?;
     d.set_item("reduced", convert::serde(py, &red)?)?;
     if let Some(a) = analysis {
         d.set_item("numerator", array1(py, a.numerator))?;

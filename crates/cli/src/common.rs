@@ -130,6 +130,15 @@ pub fn model(p: &ValveParams) -> Result<ValveModel> {
     Ok(ValveModel::from_params(p, Path::new("."))?)
 }
 
+/// Print each warning on stderr (`warning: …`) and hand them back for the JSON's
+/// `warnings` list.
+pub fn warn(warnings: Vec<String>) -> Vec<String> {
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    warnings
+}
+
 /// Print a JSON value on standard output.
 pub fn print_json(value: &serde_json::Value) -> Result<()> {
     println!("{}", serde_json::to_string_pretty(value)?);

@@ -74,6 +74,39 @@ fn fit_command_and_fragment() {
     }
     let frag = d.path().join("phsv-out/hysteresis.toml");
     let l = json(&["loop", frag.to_str().unwrap(), "--json"], d.path());
+    // The fragment carries the fit data's input range (issue 32 item 3), and a drive
+    // beyond it warns, naming the key; within it the loop is quiet.
+    let fitted = v["fitted_max_input"].as_f64().unwrap();
+    assert!(fitted > 0.0);
+    let text = std::fs::read_to_string(&frag).unwrap();
+    assert!(text.contains("fitted_max_input_v = "), "{text}");
+    let warned = l["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .unwrap()
+            .contains("hysteresis.fitted_max_input_v")
+    });
+    assert_eq!(
+        warned,
+        30.0 > 1.001 * fitted,
+        "{fitted} V: {}",
+        l["warnings"]
+    );
+    let inside = format!("{}V", 0.9 * fitted);
+    let q = json(
+        &[
+            "loop",
+            frag.to_str().unwrap(),
+            "--amplitude",
+            &inside,
+            "--json",
+        ],
+        d.path(),
+    );
+    assert!(
+        q["warnings"].as_array().unwrap().is_empty(),
+        "{}",
+        q["warnings"]
+    );
     let plain = json(&["loop", "--json"], d.path());
     assert!(
         l["hysteresis_percent"].as_f64().unwrap() > plain["hysteresis_percent"].as_f64().unwrap()

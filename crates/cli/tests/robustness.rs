@@ -1042,3 +1042,41 @@ fn issue30_item5_designs_against_their_demand_are_flagged() {
         serde_json::from_str(&ok_in(d.path(), &["tradeoff", "--json"])).unwrap();
     assert_eq!(ok["feasible"], true);
 }
+
+/// Issue 32 item 3: a drive beyond the rated signal (up to the ten times that is refused)
+/// runs, and says so on stderr and in the JSON's `warnings`; at the rating it is quiet.
+#[test]
+fn issue32_drives_beyond_the_rated_signal_warn() {
+    let d = tempfile::tempdir().unwrap();
+    for cmd in ["step", "loop", "simulate"] {
+        let (rc, out, err) = run(
+            &[cmd, "--amplitude", "300V", "--json", "--quiet"],
+            d.path(),
+            Duration::from_secs(60),
+        );
+        assert_eq!(rc, 0, "{cmd}: {err}");
+        assert!(
+            err.contains("warning: the demand 300 V is 10x the rated signal (second_stage.rated_voltage = 30 V)"),
+            "{cmd}: {err}"
+        );
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(
+            v["warnings"].as_array().map(Vec::len),
+            Some(1),
+            "{cmd}: {v}"
+        );
+        let (rc, out, err) = run(
+            &[cmd, "--amplitude", "30V", "--json", "--quiet"],
+            d.path(),
+            Duration::from_secs(60),
+        );
+        assert_eq!(rc, 0, "{cmd}: {err}");
+        assert!(!err.contains("warning"), "{cmd}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(
+            v["warnings"].as_array().map(Vec::len),
+            Some(0),
+            "{cmd}: {v}"
+        );
+    }
+}

@@ -327,6 +327,10 @@ pub struct FitResult {
     pub evaluations: u64,
     /// How the work was done, in words (coarse global stage, …).
     pub notes: Vec<String>,
+    /// The free parameters that ended on (within 1e-6 of the box's width of) a bound of
+    /// their search box: the data would move them further, and their standard errors do
+    /// not describe them.
+    pub at_bounds: Vec<String>,
 }
 
 fn from_optim(e: OptimError<FitError>) -> FitError {
@@ -491,6 +495,13 @@ pub fn fit(problem: &Problem) -> Result<FitResult, FitError> {
         });
     }
     let unc = covariance(problem, &values)?;
+    let names = problem.model.names();
+    let at_bounds = free
+        .iter()
+        .zip(&o.x)
+        .filter(|(_, u)| **u <= 1e-6 || **u >= 1.0 - 1e-6)
+        .map(|(&k, _)| names[k].to_string())
+        .collect();
     Ok(FitResult {
         model: problem.model,
         names: problem
@@ -508,6 +519,7 @@ pub fn fit(problem: &Problem) -> Result<FitResult, FitError> {
         iterations: o.iterations,
         evaluations: o.evaluations,
         notes,
+        at_bounds,
     })
 }
 

@@ -146,6 +146,10 @@ pub struct Outcome {
     pub seconds: f64,
     /// How the work was done.
     pub notes: Vec<String>,
+    /// Parameters that ended on a bound of their search box (the Bouc–Wen form; the
+    /// operator models' weights are non-negative by construction and a zero weight is
+    /// not listed).
+    pub at_bounds: Vec<String>,
 }
 
 fn input_range(loops: &[Loop]) -> (f64, f64) {
@@ -181,6 +185,7 @@ pub fn fit_kind(kind: Kind, loops: &[Loop], s: &Settings) -> Result<Outcome, Fit
                 evaluations: r.evaluations,
                 seconds: 0.0,
                 notes: r.notes,
+                at_bounds: r.at_bounds,
             }
         }
         Kind::PrandtlIshlinskii | Kind::Preisach | Kind::RateDependent | Kind::Creep => {
@@ -213,6 +218,7 @@ pub fn fit_kind(kind: Kind, loops: &[Loop], s: &Settings) -> Result<Outcome, Fit
                 evaluations: w.evaluations,
                 seconds: 0.0,
                 notes: w.notes,
+                at_bounds: vec![],
             }
         }
     };

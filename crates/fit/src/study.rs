@@ -275,7 +275,7 @@ impl Study {
             )
         };
         Some(format!(
-            "# Bouc-Wen (Eq 64) fitted by phsv fit to {}\n{note}# d_v = {:e} output units per input unit{scaled}; set hysteresis.d_v for the deflector in m/V (default k1)\n[hysteresis]\nmodel = \"bouc-wen\"\nalpha = {:e}\nbeta = {:e}\ngamma = {:e}\n",
+            "# Bouc-Wen (Eq 64) fitted by phsv fit to {}\n{note}# d_v = {:e} output units per input unit{scaled}; set hysteresis.d_v for the deflector in m/V (default k1)\n# fitted_max_input_v: the largest input of the fit data; a drive beyond it warns (Eq 64 extrapolated)\n[hysteresis]\nmodel = \"bouc-wen\"\nalpha = {:e}\nbeta = {:e}\ngamma = {:e}\nfitted_max_input_v = {:e}\n",
             data.iter()
                 .map(|p| p.display().to_string())
                 .collect::<Vec<_>>()
@@ -283,7 +283,17 @@ impl Study {
             t.d_v,
             t.alpha,
             t.beta,
-            t.gamma
+            t.gamma,
+            self.max_input()
         ))
+    }
+
+    /// The largest input magnitude of the fit loops (after pre-processing), in the
+    /// input's unit: the range the fitted parameters describe.
+    pub fn max_input(&self) -> f64 {
+        self.fit
+            .iter()
+            .flat_map(|l| &l.input)
+            .fold(0.0f64, |m, v| m.max(v.abs()))
     }
 }

@@ -262,6 +262,14 @@ impl ValveParams {
         if let Some(dv) = h.d_v {
             check("hysteresis.d_v", dv, OpenClosed(0.0, 1.0), "m/V")?;
         }
+        if let Some(v) = h.fitted_max_input_v {
+            check(
+                "hysteresis.fitted_max_input_v",
+                v,
+                OpenClosed(0.0, 1e4),
+                "V",
+            )?;
+        }
 
         // Beyond these the mesh study is limited by round-off (the stiffness matrix's
         // condition grows like elements^4 and with the guide's stiffness): at 100

@@ -23,7 +23,8 @@ fn per_amplitude(
 
 /// The datasheet as JSON (`phsv datasheet --json`); the contract keys of issue 16 are
 /// `rated_flow_m3_s`, `flow_gain_m3_s_per_v`, `pressure_gain_pa_per_v`,
-/// `leakage_m3_s`, `hysteresis_percent`, `bandwidth_3db_hz`, `phase_90_hz`.
+/// `leakage_m3_s`, `hysteresis_percent`, `bandwidth_3db_hz`, `phase_90_without_delay_hz`,
+/// `phase_90_with_delay_hz`.
 pub fn json(d: &Datasheet) -> Value {
     let fl = &d.flow;
     json!({
@@ -55,7 +56,8 @@ pub fn json(d: &Datasheet) -> Value {
             "solver": s.stats,
         })).collect::<Vec<_>>(),
         "bandwidth_3db_hz": per_amplitude(d, |c| c.bandwidth_3db_hz),
-        "phase_90_hz": per_amplitude(d, |c| c.phase_90_hz),
+        "phase_90_without_delay_hz": per_amplitude(d, |c| c.phase_90_without_delay_hz),
+        "phase_90_with_delay_hz": per_amplitude(d, |c| c.phase_90_with_delay_hz),
         "low_frequency_gain_m_per_v": per_amplitude(d, |c| c.low_frequency_gain),
         "conventions": "flow and frequency response of the spool against the demand after the amplifier delay; amplitude ratio normalised to the 1 Hz gain; phase lag without the amplifier delay; pressure gain within ±40 % of P_s - P_r at blocked ports (null when unbounded, see pressure_gain_note)",
     })
@@ -153,9 +155,11 @@ fn rows(d: &Datasheet) -> Vec<Vec<String>> {
         r.push(vec![
             format!("frequency response {:.0} %", 100.0 * c.amplitude_fraction),
             format!(
-                "-3 dB at {} Hz; 90° lag (without the amplifier delay) at {} Hz",
+                "-3 dB at {} Hz; 90° lag at {} Hz without the {} ms amplifier delay, {} Hz with it",
                 f(c.bandwidth_3db_hz, 2),
-                f(c.phase_90_hz, 2)
+                f(c.phase_90_without_delay_hz, 2),
+                f(d.delay_s * 1e3, 2),
+                f(c.phase_90_with_delay_hz, 2)
             ),
         ]);
     }
@@ -410,8 +414,12 @@ pub fn files(d: &Datasheet, source: &str) -> Result<Vec<(String, Vec<u8>)>, Repo
             .vector(&format!("{g}/phase_lag"), &c.phase_lag_deg, "deg")
             .vector(
                 &format!("{g}/crossings"),
-                &[c.bandwidth_3db_hz, c.phase_90_hz],
-                "Hz (-3 dB, 90 deg lag)",
+                &[
+                    c.bandwidth_3db_hz,
+                    c.phase_90_without_delay_hz,
+                    c.phase_90_with_delay_hz,
+                ],
+                "Hz (-3 dB, 90 deg lag without the delay, with it)",
             );
     }
     out.push(("datasheet.h5".into(), w.to_bytes()?));

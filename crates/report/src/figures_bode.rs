@@ -105,12 +105,7 @@ pub fn amplitude_ratio_db(p: &[BodePoint]) -> Vec<f64> {
         .collect()
 }
 
-/// Phase in degrees with the pure delay `delay_s` removed (`+360 f τ`).
-pub fn phase_without_delay(p: &[BodePoint], delay_s: f64) -> Vec<f64> {
-    p.iter()
-        .map(|q| q.phase_deg + 360.0 * q.frequency_hz * delay_s)
-        .collect()
-}
+pub use phsv_valve::response::phase_without_delay;
 
 fn hz(v: f64) -> String {
     if v >= 100.0 {
@@ -126,6 +121,13 @@ pub fn bode(title: &str, traces: &[BodeTrace], o: &BodeOptions) -> Result<String
     let mut ph = Vec::new();
     let mut mag_refs = vec![Reference::Horizontal(-3.0, "−3 dB".into())];
     let mut ph_refs = vec![Reference::Horizontal(-90.0, "−90°".into())];
+    let delay_ms = plot::tick(&(o.delay_s * 1e3));
+    // The −90° crossing named with or without the delay, as the figure draws it.
+    let delay_words = match (o.include_delay, o.delay_s > 0.0) {
+        (true, true) => format!("with the {delay_ms} ms delay"),
+        (false, true) => format!("without the {delay_ms} ms delay"),
+        _ => "(no delay)".to_string(),
+    };
     for (k, t) in traces.iter().enumerate() {
         let colour = t.colour.unwrap_or(k);
         let f: Vec<f64> = t.points.iter().map(|q| q.frequency_hz).collect();
@@ -149,7 +151,7 @@ pub fn bode(title: &str, traces: &[BodeTrace], o: &BodeOptions) -> Result<String
             None => t.label.clone(),
         };
         let plabel = match f90 {
-            Some(v) => format!("{}: −90° at {}", t.label, hz(v)),
+            Some(v) => format!("{}: −90° {} at {}", t.label, delay_words, hz(v)),
             None => t.label.clone(),
         };
         if let Some(v) = f3 {
@@ -178,7 +180,6 @@ pub fn bode(title: &str, traces: &[BodeTrace], o: &BodeOptions) -> Result<String
             .coloured(m.colour),
         );
     }
-    let delay_ms = plot::tick(&(o.delay_s * 1e3));
     let phase_title = if o.include_delay {
         format!("{title}: phase lag with the {delay_ms} ms amplifier delay (clipped)")
     } else if o.delay_s > 0.0 {

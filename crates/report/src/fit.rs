@@ -53,6 +53,9 @@ pub fn report_json(
         "evaluations": o.evaluations,
         "time_s": s.seconds,
         "notes": o.notes,
+        "at_bounds": o.at_bounds,
+        "fitted_max_input": s.max_input(),
+        "warnings": fit_warnings(s),
         "preprocessing": {
             "rule": PREPROCESSING_RULE,
             "steps": s.applied.steps,
@@ -73,6 +76,22 @@ pub fn report_json(
         "data_files": data_files,
         "parameter_fragment": fragment,
     })
+}
+
+/// What a user of the fit must know: parameters that ended on a bound of their search
+/// box, and a model that does not beat a straight line.
+pub fn fit_warnings(s: &Study) -> Vec<String> {
+    let mut w = Vec::new();
+    if !s.outcome.at_bounds.is_empty() {
+        w.push(format!(
+            "the fit ends on a bound of its search box: {} (the data would move it further; its standard error does not describe it)",
+            s.outcome.at_bounds.join(", ")
+        ));
+    }
+    if !s.beats_straight_line() {
+        w.push("the model does not beat a straight line fitted to the same data".to_string());
+    }
+    w
 }
 
 /// At most 4000 points of a long record, for a figure.

@@ -124,6 +124,9 @@ fn responses(w: &mut Writer, s: &Study) {
             "m/V",
         );
         w.attr(&g, "phase_90_hz", "with the amplifier delay");
+        if let Some(v) = b.phase_90_without_delay_hz {
+            w.scalar(&format!("{g}/phase_90_without_delay_hz"), v, "Hz");
+        }
         for (r, v) in rows.iter_mut().zip([
             c.pressure_bar * phsv_params::BAR,
             c.amplitude,
@@ -205,6 +208,9 @@ fn linear(w: &mut Writer, s: &Study) {
         ],
         &[],
     );
+    if let Some(v) = an.bandwidth.phase_90_without_delay_hz {
+        w.scalar("linear/phase_90_without_delay_hz", v, "Hz");
+    }
     w.scalar("linear/dc_gain_m_per_v", an.dc_gain, "m/V")
         .scalar(
             "linear/bandwidth_3db_hz",

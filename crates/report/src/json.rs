@@ -46,6 +46,8 @@ pub fn linear(a: &LinearAnalysis) -> Value {
         "dc_gain": a.dc_gain,
         "bandwidth_3db_hz": a.bandwidth.bandwidth_3db_hz,
         "phase_90_hz": a.bandwidth.phase_90_hz,
+        "phase_90_with_delay_hz": a.bandwidth.phase_90_hz,
+        "phase_90_without_delay_hz": a.bandwidth.phase_90_without_delay_hz,
         "flow_coefficients": a.flow,
         "reduced": {
             "gain": a.reduced.gain,
@@ -63,6 +65,8 @@ pub fn bode_curve(c: &BodeCurve) -> Value {
         "supply_pressure_pa": c.supply_pressure,
         "bandwidth_3db_hz": c.bandwidth.bandwidth_3db_hz,
         "phase_90_hz": c.bandwidth.phase_90_hz,
+        "phase_90_with_delay_hz": c.bandwidth.phase_90_hz,
+        "phase_90_without_delay_hz": c.bandwidth.phase_90_without_delay_hz,
         "low_frequency_gain": c.bandwidth.low_frequency_gain,
         "points": c.points,
     })
@@ -81,7 +85,7 @@ pub fn summary(s: &Study, figures: usize) -> Result<Value, serde_json::Error> {
     v["bode"] = json!(
         s.bode
             .iter()
-            .map(|c| json!({"supply_pressure_bar": c.pressure_bar, "supply_pressure_pa": c.pressure_bar * phsv_params::BAR, "amplitude": c.amplitude, "amplitude_v": c.amplitude, "bandwidth_3db_hz": c.curve.bandwidth.bandwidth_3db_hz, "phase_90_hz": c.curve.bandwidth.phase_90_hz, "low_frequency_gain": c.curve.bandwidth.low_frequency_gain}))
+            .map(|c| json!({"supply_pressure_bar": c.pressure_bar, "supply_pressure_pa": c.pressure_bar * phsv_params::BAR, "amplitude": c.amplitude, "amplitude_v": c.amplitude, "bandwidth_3db_hz": c.curve.bandwidth.bandwidth_3db_hz, "phase_90_hz": c.curve.bandwidth.phase_90_hz, "phase_90_with_delay_hz": c.curve.bandwidth.phase_90_hz, "phase_90_without_delay_hz": c.curve.bandwidth.phase_90_without_delay_hz, "low_frequency_gain": c.curve.bandwidth.low_frequency_gain}))
             .collect::<Vec<_>>()
     );
     v["linear"] = linear(&s.linear.analysis);

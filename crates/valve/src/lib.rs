@@ -30,6 +30,7 @@ pub mod response;
 pub mod rest;
 pub mod simulate;
 pub mod tradeoff;
+pub mod warnings;
 
 pub use error::ValveError;
 pub use input::Input;

@@ -149,7 +149,14 @@ fn frequency_response_reproduces_the_thesis_and_saturates_at_full_signal() {
     // Smaller signal, less first-stage saturation, wider band (thesis: 52 Hz at 3 V).
     assert!(small.bandwidth_3db_hz > full.bandwidth_3db_hz);
     // Without the 2 ms delay the 90 degree lag comes later than the thesis's 50 Hz with it.
-    assert!(full.phase_90_hz > 50.0);
+    assert!(full.phase_90_without_delay_hz > 50.0);
+    // With it, Fig 3.18's 50 Hz (140 bar, 30 V) within the 10 % the Bode test allows
+    // against the printed figure.
+    assert!(
+        (full.phase_90_with_delay_hz / 50.0 - 1.0).abs() < 0.10,
+        "{}",
+        full.phase_90_with_delay_hz
+    );
     // Normalised to 1 Hz: 0 dB there.
     assert!(full.amplitude_ratio_db[0].abs() < 1e-12);
 }

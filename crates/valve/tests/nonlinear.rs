@@ -94,7 +94,11 @@ fn bandwidths_at_30v_match_fig_3_18() {
 fn stepped_sine_and_chirp_agree() {
     let (m, cfg, pts) = sweep("mark1", 140.0, 30.0);
     let s = bandwidth_stepped(&m, &cfg, &pts, 0.01).unwrap();
-    let c = bandwidth_interpolated(&chirp(&m, &ChirpConfig::new(30.0)).unwrap()).unwrap();
+    let c = bandwidth_interpolated(
+        &chirp(&m, &ChirpConfig::new(30.0)).unwrap(),
+        m.params().drive.delay,
+    )
+    .unwrap();
     assert!(
         rel(c.bandwidth_3db_hz, s.bandwidth_3db_hz) < 0.02,
         "chirp {} vs stepped {}",
@@ -388,4 +392,39 @@ fn solver_statistics_are_pinned() {
         let t = simulate(&m, &sine, &SimOptions::uniform(duration, 5000.0).unwrap()).unwrap();
         insta::assert_debug_snapshot!(format!("sine_30v_50hz_{method}"), t.stats);
     }
+}
+
+/// The −90° with and without the amplifier delay: the valve's own lag does not depend
+/// on the delay (a pure delay of the demand shifts the steady-state sine and nothing
+/// else), and with no delay both figures are the same crossing. Linear model: to the
+/// bisection's 1e-9; nonlinear stepped sine: the interpolated value without the delay
+/// against the refined one of the delay-free model, within the 30-point sweep's
+/// interpolation error (1 %).
+#[test]
+fn phase_90_without_delay_is_the_delay_free_valves() {
+    let with = model("mark1", &[]);
+    let without = model("mark1", &["drive.delay=0"]);
+    assert!(with.params().drive.delay > 1e-3);
+    let lw = linear::analyse(&with).unwrap().bandwidth;
+    let l0 = linear::analyse(&without).unwrap().bandwidth;
+    let own = lw.phase_90_without_delay_hz.unwrap();
+    assert!(
+        rel(own, l0.phase_90_hz) < 1e-8,
+        "{own} vs {}",
+        l0.phase_90_hz
+    );
+    assert!(rel(l0.phase_90_without_delay_hz.unwrap(), l0.phase_90_hz) < 1e-8);
+    assert!(lw.phase_90_hz < own);
+    let sweep = |m: &ValveModel| {
+        let cfg = SteppedSine::new(30.0);
+        let pts = stepped_sine(m, &cfg, &log_frequencies(1.0, 1000.0, 30), &|| {}).unwrap();
+        bandwidth_stepped(m, &cfg, &pts, 0.01).unwrap()
+    };
+    let (nw, n0) = (sweep(&with), sweep(&without));
+    let own = nw.phase_90_without_delay_hz.unwrap();
+    assert!(
+        rel(own, n0.phase_90_hz) < 0.01,
+        "{own} vs {}",
+        n0.phase_90_hz
+    );
 }

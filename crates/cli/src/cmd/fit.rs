@@ -188,13 +188,11 @@ pub fn run(a: &Args) -> Result<()> {
         &out.join("fit-report.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
     )?;
+    let _ = crate::common::warn(phsv_report::fit::fit_warnings(&s));
     if common.json {
         return print_json(&report);
     }
     print_text(&req, &s);
-    if !s.beats_straight_line() {
-        println!("  WARNING: the model does not beat a straight line fitted to the same data");
-    }
     println!(
         "wrote {} and figures, data in {}",
         out.join("fit-report.json").display(),

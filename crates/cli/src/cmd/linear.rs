@@ -152,11 +152,15 @@ pub fn run(a: &Args) -> Result<()> {
         phsv_report::transfer::CANCEL_TOLERANCE
     );
     println!(
-        "DC gain {:.4e} m/V ({:.4} mm at 30 V); -3 dB {:.2} Hz; -90° (with delay) {:.2} Hz",
+        "DC gain {:.4e} m/V ({:.4} mm at 30 V); -3 dB {:.2} Hz; -90° with the {} ms delay {:.2} Hz, without it {}",
         an.dc_gain,
         an.dc_gain * 30e3,
         an.bandwidth.bandwidth_3db_hz,
-        an.bandwidth.phase_90_hz
+        p.drive.delay * 1e3,
+        an.bandwidth.phase_90_hz,
+        an.bandwidth
+            .phase_90_without_delay_hz
+            .map_or_else(|| "beyond 10 kHz".to_string(), |v| format!("{v:.2} Hz"))
     );
     println!(
         "reduced (Eq 137): {:.4e} / (s + {:.2}) (m/V, s in 1/s) -> {:.2} Hz, K_ss = {:.4e} m/V",

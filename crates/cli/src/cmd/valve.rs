@@ -1,6 +1,6 @@
 //! `phsv simulate`, `phsv step`, `phsv bode`, `phsv loop`: the nonlinear valve model.
 
-use crate::common::{Common, model, print_json, progress_bar, write_atomic, write_data};
+use crate::common::{Common, model, print_json, progress_bar, warn, write_atomic, write_data};
 use anyhow::{Context, Result, bail};
 use phsv_params::BAR;
 use phsv_report::{figures, figures_bode, json as report_json};
@@ -75,6 +75,7 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
         bail!("--rate {} must be a positive sample rate in Hz", a.rate);
     }
     let tr = simulate(&m, &input, &SimOptions::uniform(a.duration, a.rate)?)?;
+    let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let names = [
         "t_s",
         "v_V",
@@ -124,6 +125,7 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
             "final_spool_displacement": xs.last().copied().unwrap_or(0.0),
             "solver": tr.stats,
             "files": { "csv": csv_path, "hdf5": h5_path, "figure": svg_path },
+            "warnings": warnings,
         }));
     }
     println!(
@@ -158,7 +160,9 @@ pub struct StepArgs {
 /// Run `phsv step`.
 pub fn run_step(a: &StepArgs) -> Result<()> {
     let p = a.common.params()?;
-    let s = response::step(&model(&p)?, a.amplitude, a.duration)?;
+    let m = model(&p)?;
+    let s = response::step(&m, a.amplitude, a.duration)?;
+    let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let path = a.common.out.join("step.svg");
     write_atomic(&path, figures::step(&s)?.as_bytes())?;
     let data = write_data(&phsv_report::data::step(&s), &path)?;
@@ -172,6 +176,7 @@ pub fn run_step(a: &StepArgs) -> Result<()> {
             "delay_s": s.delay,
             "figure": path,
             "data": data,
+            "warnings": warnings,
         }));
     }
     println!(
@@ -234,6 +239,7 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
         );
     }
     let m = model(&p)?;
+    let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let mut sets = Vec::new();
     for bar in &pressures {
         sets.push(phsv_report::study::at_pressure(&m, *bar)?);
@@ -333,18 +339,26 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
         v["curves"] = json!(all);
         v["figure"] = json!(path);
         v["data"] = data;
+        v["warnings"] = json!(warnings);
         return print_json(&v);
     }
     println!(
-        "{:>10} {:>12} {:>12} {:>16}",
-        "P_s (bar)", "-3 dB (Hz)", "-90° (Hz)", "gain (mm/V)"
+        "-90° with the {} ms amplifier delay (as a bench measures it) and without it (the valve's own lag)",
+        p.drive.delay * 1e3
+    );
+    println!(
+        "{:>10} {:>12} {:>18} {:>20} {:>16}",
+        "P_s (bar)", "-3 dB (Hz)", "-90° with (Hz)", "-90° without (Hz)", "gain (mm/V)"
     );
     for c in &curves {
         println!(
-            "{:>10.1} {:>12.2} {:>12.2} {:>16.4e}",
+            "{:>10.1} {:>12.2} {:>18.2} {:>20} {:>16.4e}",
             c.supply_pressure / BAR,
             c.bandwidth.bandwidth_3db_hz,
             c.bandwidth.phase_90_hz,
+            c.bandwidth
+                .phase_90_without_delay_hz
+                .map_or_else(|| "beyond 1 kHz".to_string(), |v| format!("{v:.2}")),
             c.bandwidth.low_frequency_gain * 1e3
         );
     }
@@ -376,7 +390,9 @@ pub fn run_loop(a: &LoopArgs) -> Result<()> {
     if !(a.frequency.is_finite() && a.frequency > 0.0) {
         bail!("--frequency {} must be > 0 Hz", a.frequency);
     }
-    let l = response::hysteresis_loop(&model(&p)?, a.amplitude, a.frequency)?;
+    let m = model(&p)?;
+    let l = response::hysteresis_loop(&m, a.amplitude, a.frequency)?;
+    let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let path = a.common.out.join("loop.svg");
     write_atomic(&path, figures::hysteresis_loop(&l)?.as_bytes())?;
     let data = write_data(&phsv_report::data::hysteresis_loop(&l), &path)?;
@@ -389,6 +405,7 @@ pub fn run_loop(a: &LoopArgs) -> Result<()> {
             "hysteresis_model": p.hysteresis.model,
             "figure": path,
             "data": data,
+            "warnings": warnings,
         }));
     }
     println!(

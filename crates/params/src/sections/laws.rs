@@ -97,4 +97,9 @@ pub struct Hysteresis {
     /// displacement per volt `k1` (section 3.4.1.2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub d_v: Option<f64>,
+    /// The largest input magnitude of the data `alpha`, `beta`, `gamma` were fitted
+    /// to, V (`phsv fit` writes it): a drive beyond it applies Eq 64 outside its fitted
+    /// range, and the commands that drive the valve warn. Unset: not known.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fitted_max_input_v: Option<f64>,
 }

@@ -192,6 +192,8 @@ fn bode(h: &mut Html, s: &Study) -> Result<(), ReportError> {
                 f(c.amplitude, 1),
                 f(b.bandwidth_3db_hz, 2),
                 f(b.phase_90_hz, 2),
+                b.phase_90_without_delay_hz
+                    .map_or_else(|| "beyond 1 kHz".to_string(), |v| f(v, 2)),
                 format!("{:.4e}", b.low_frequency_gain * 1e3),
             ]
         })
@@ -201,7 +203,8 @@ fn bode(h: &mut Html, s: &Study) -> Result<(), ReportError> {
             "P_s (bar)",
             "amplitude (V)",
             "-3 dB (Hz)",
-            "-90° with delay (Hz)",
+            "-90° with the delay (Hz)",
+            "-90° without the delay (Hz)",
             "gain at 1 Hz (mm/V)",
         ],
         &rows,
@@ -210,7 +213,7 @@ fn bode(h: &mut Html, s: &Study) -> Result<(), ReportError> {
     for (v, caption) in [
         (
             30.0,
-            "Stepped-sine frequency response at 30 V (Fig 3.18): amplitude ratio re the 1 Hz gain, phase lag without the amplifier delay (the tables' −90° figure includes it); circles mark the −3 dB and −90° crossings, extra points resolve the resonance.",
+            "Stepped-sine frequency response at 30 V (Fig 3.18): amplitude ratio re the 1 Hz gain, phase lag without the amplifier delay (the table gives −90° with and without it); circles mark the −3 dB and −90° crossings, extra points resolve the resonance.",
         ),
         (
             22.5,

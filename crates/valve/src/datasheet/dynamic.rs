@@ -60,8 +60,12 @@ pub struct FrequencyCase {
     pub low_frequency_gain: f64,
     /// −3 dB frequency, Hz.
     pub bandwidth_3db_hz: f64,
-    /// Frequency of 90° lag (without the delay), Hz.
-    pub phase_90_hz: f64,
+    /// Frequency of 90° lag without the amplifier delay (the valve's own lag), Hz,
+    /// refined by simulation.
+    pub phase_90_without_delay_hz: f64,
+    /// Frequency of 90° lag with the amplifier delay (`drive.delay`; what a bench
+    /// measures from the demand voltage), Hz, interpolated between the sweep's points.
+    pub phase_90_with_delay_hz: f64,
 }
 
 fn crossing_time(t: &[f64], x: &[f64], level: f64) -> Option<f64> {
@@ -188,6 +192,13 @@ fn frequency_case(
     let kp = bracket(&lag, 90.0, "90 degree lag")?;
     let gm = |x: f64| sine_point(model, &cfg, x).map(|(g, _, _)| 20.0 * (g / g0).log10() + 3.0);
     let gp = |x: f64| sine_point(model, &cfg, x).map(|(_, p, _)| lag_deg(p) - 90.0);
+    let with_delay: Vec<f64> = pts.iter().map(|p| p.phase_deg).collect();
+    let phase_90_with_delay_hz = crate::response::bandwidth::crossing(&f, &with_delay, -90.0)
+        .ok_or_else(|| ValveError::Response {
+            message: format!(
+                "-90 degree (with the delay): no crossing between 1 Hz and 1 kHz at {amplitude} V"
+            ),
+        })?;
     let (bw, p90) = rayon::join(
         || refine(&gm, f[km - 1], f[km]),
         || refine(&gp, f[kp - 1], f[kp]),
@@ -200,7 +211,8 @@ fn frequency_case(
         phase_lag_deg: lag,
         low_frequency_gain: g0,
         bandwidth_3db_hz: bw?,
-        phase_90_hz: p90?,
+        phase_90_without_delay_hz: p90?,
+        phase_90_with_delay_hz,
     })
 }
 

@@ -99,6 +99,9 @@ pub struct Datasheet {
     pub return_pressure: f64,
     /// Metering port width in use (sized for `rated_flow` if given), m.
     pub port_width: f64,
+    /// The amplifier's pure delay (`drive.delay`), s: the frequency responses' −90°
+    /// is given without and with it.
+    pub delay_s: f64,
     /// No-load flow test.
     pub flow: FlowTest,
     /// Blocked-port pressure test.
@@ -153,6 +156,7 @@ pub fn datasheet(
         supply_pressure: ports.supply,
         return_pressure: ports.ret,
         port_width: model.metering().port_width,
+        delay_s: model.params().drive.delay,
         flow: flow?,
         pressure,
         leakage,

@@ -202,16 +202,20 @@ impl StateSpace {
             .collect()
     }
 
-    /// −3 dB bandwidth (relative to the 1 Hz gain) and −90° frequency, by bisection on
-    /// the exact frequency response between 1 Hz and 10 kHz.
+    /// −3 dB bandwidth (relative to the 1 Hz gain) and the −90° frequencies with and
+    /// without the delay, by bisection on the exact frequency response between 1 Hz and
+    /// 10 kHz.
     pub fn bandwidth(&self) -> Result<crate::response::Bandwidth, ValveError> {
         let (_, zeros, poles) = self.zpk()?;
         let negative = self.dc_gain()? < 0.0;
         let phase = |f: f64| Ok(self.phase_of(&zeros, &poles, negative, f) + 90.0);
+        let own =
+            |f: f64| Ok(self.phase_of(&zeros, &poles, negative, f) + 360.0 * f * self.delay + 90.0);
         Ok(crate::response::Bandwidth {
             low_frequency_gain: self.response(1.0)?.0,
             bandwidth_3db_hz: self.bandwidth_3db_hz()?,
             phase_90_hz: bisect(&phase, 1.0, 1e4)?,
+            phase_90_without_delay_hz: bisect(&own, 1.0, 1e4).ok(),
         })
     }
 

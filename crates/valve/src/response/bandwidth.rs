@@ -37,8 +37,25 @@ fn interpolate_crossing(f: &[f64], v: &[f64], level: f64, what: &str) -> Result<
     })
 }
 
-/// Bandwidth figures read from a response by interpolation between its points.
-pub fn bandwidth_interpolated(points: &[BodePoint]) -> Result<Bandwidth, ValveError> {
+/// The phases of `points` (with the delay) with the pure delay `delay` s removed:
+/// `φ + 360 f τ`, the valve's own phase lag.
+pub fn phase_without_delay(points: &[BodePoint], delay: f64) -> Vec<f64> {
+    points
+        .iter()
+        .map(|p| p.phase_deg + 360.0 * p.frequency_hz * delay)
+        .collect()
+}
+
+/// The −90° crossing of the valve's own phase lag (`delay` s removed), interpolated
+/// between `points`; `None` when it does not cross within them.
+pub fn phase_90_without_delay(points: &[BodePoint], delay: f64) -> Option<f64> {
+    let f: Vec<f64> = points.iter().map(|p| p.frequency_hz).collect();
+    crossing(&f, &phase_without_delay(points, delay), -90.0)
+}
+
+/// Bandwidth figures read from a response (phases with the pure delay `delay` s) by
+/// interpolation between its points.
+pub fn bandwidth_interpolated(points: &[BodePoint], delay: f64) -> Result<Bandwidth, ValveError> {
     let f: Vec<f64> = points.iter().map(|p| p.frequency_hz).collect();
     let g0 = points.first().map(|p| p.magnitude).unwrap_or(f64::NAN);
     let mag: Vec<f64> = points.iter().map(|p| p.magnitude / g0).collect();
@@ -47,6 +64,7 @@ pub fn bandwidth_interpolated(points: &[BodePoint]) -> Result<Bandwidth, ValveEr
         low_frequency_gain: g0,
         bandwidth_3db_hz: interpolate_crossing(&f, &mag, MINUS_3DB, "-3 dB")?,
         phase_90_hz: interpolate_crossing(&f, &ph, -90.0, "-90 degree")?,
+        phase_90_without_delay_hz: phase_90_without_delay(points, delay),
     })
 }
 
@@ -104,9 +122,9 @@ pub fn bandwidth_stepped(
     points: &[BodePoint],
     tol_hz: f64,
 ) -> Result<Bandwidth, ValveError> {
-    let coarse = bandwidth_interpolated(points)?;
-    let g0 = coarse.low_frequency_gain;
     let tau = model.params().drive.delay;
+    let coarse = bandwidth_interpolated(points, tau)?;
+    let g0 = coarse.low_frequency_gain;
     let f: Vec<f64> = points.iter().map(|p| p.frequency_hz).collect();
     let mag: Vec<f64> = points.iter().map(|p| p.magnitude / g0).collect();
     let ph: Vec<f64> = points.iter().map(|p| p.phase_deg).collect();
@@ -153,6 +171,7 @@ pub fn bandwidth_stepped(
         low_frequency_gain: g0,
         bandwidth_3db_hz: bw?,
         phase_90_hz: p90?,
+        phase_90_without_delay_hz: coarse.phase_90_without_delay_hz,
     })
 }
 

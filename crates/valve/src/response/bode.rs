@@ -147,7 +147,7 @@ pub fn bode_curve(
         Method::Chirp => {
             let pts = chirp(model, &ChirpConfig::new(amplitude))?;
             tick();
-            let bw = bandwidth_interpolated(&pts)?;
+            let bw = bandwidth_interpolated(&pts, model.params().drive.delay)?;
             (pts, bw)
         }
     };

@@ -21,7 +21,8 @@ pub mod step;
 
 pub use bandwidth::{
     bandwidth_3db_near, bandwidth_3db_stepped, bandwidth_3db_stepped_with_stats,
-    bandwidth_interpolated, bandwidth_stepped, bandwidths_3db_stepped,
+    bandwidth_interpolated, bandwidth_stepped, bandwidths_3db_stepped, phase_90_without_delay,
+    phase_without_delay,
 };
 pub use bode::{BodeCurve, Method, bode_curve, sweep_frequencies};
 pub use chirp::{ChirpConfig, SpectralPoint, chirp, welch_h1};
@@ -58,8 +59,13 @@ pub struct Bandwidth {
     pub low_frequency_gain: f64,
     /// −3 dB frequency relative to the low-frequency gain, Hz.
     pub bandwidth_3db_hz: f64,
-    /// Frequency where the phase (with the delay) crosses −90°, Hz.
+    /// Frequency where the phase *with* the amplifier's pure delay (`drive.delay`)
+    /// crosses −90°, Hz: what a bench measures from the demand voltage.
     pub phase_90_hz: f64,
+    /// Frequency where the valve's own phase lag (the delay's `−360 f τ` removed)
+    /// crosses −90°, Hz; `None` when it does not within the response's frequencies.
+    /// Interpolated between the response's points (not refined by simulation).
+    pub phase_90_without_delay_hz: Option<f64>,
 }
 
 /// The −3 dB level as a magnitude ratio, `10^(−3/20)`.
