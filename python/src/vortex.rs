@@ -25,7 +25,7 @@ fn summary<'py>(py: Python<'py>, s: &Summary, demand: &str) -> Result<Bound<'py,
         array1(py, s.characteristic.iter().map(|c| c.0).collect()),
     )?;
     d.set_item(
-        "engine_flow_lpm",
+        "engine_flow_m3_s",
         array1(py, s.characteristic.iter().map(|c| c.1).collect()),
     )?;
     Ok(d)
@@ -34,11 +34,12 @@ fn summary<'py>(py: Python<'py>, s: &Summary, demand: &str) -> Result<Bound<'py,
 /// The two vortex-valve concepts of Appendix A side by side (the lumped models
 /// calibrated to the paper's CFD numbers; parameters from the ``[vortex]`` and
 /// ``[rotary_vortex]`` sections): ``{"conventional": {...}, "rotary": {...}}``, each with
-/// ``max_flow_lpm``, ``turndown``, ``flow_gain``, ``control_pressure_ratio``,
+/// ``max_flow_m3_s``, ``turndown``, ``flow_gain`` (conventional, m³/s per m³/s) or
+/// ``flow_gain_m3_s_per_deg`` (rotary), ``control_pressure_ratio``,
 /// ``quiescent_leakage_percent``, ``nonlinearity_percent``,
-/// ``outlet_pressure_limit_bar``, ``water_flow_ratio``, the shut-off point and the
-/// characteristic as arrays (``control_flow_lpm`` or ``angle_deg`` against
-/// ``engine_flow_lpm``, ``points`` values). Same numbers as ``phsv vortex compare --json``.
+/// ``outlet_pressure_limit_pa``, ``water_flow_ratio``, the shut-off point and the
+/// characteristic as arrays (``control_flow_m3_s`` or ``angle_deg`` against
+/// ``engine_flow_m3_s``, ``points`` values). SI, as ``phsv vortex compare --json``.
 #[pyfunction]
 #[pyo3(signature = (p = None, points = 61))]
 pub fn vortex_compare<'py>(
@@ -57,7 +58,7 @@ pub fn vortex_compare<'py>(
         Ok((conventional(&v, points)?, rotary(&v, points)?))
     })?;
     let d = PyDict::new(py);
-    d.set_item("conventional", summary(py, &c, "control_flow_lpm")?)?;
+    d.set_item("conventional", summary(py, &c, "control_flow_m3_s")?)?;
     d.set_item("rotary", summary(py, &r, "angle_deg")?)?;
     Ok(d)
 }

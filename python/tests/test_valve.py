@@ -258,17 +258,18 @@ def test_linear_statespace_from_python_control():
 def test_vortex_compare_is_phsv_vortex_compare_json(cli):
     v = phsv.vortex_compare()
     j = cli("vortex", "compare", "--json")
-    for concept, demand in [("conventional", "control_flow_lpm"), ("rotary", "angle_deg")]:
+    for concept, demand in [("conventional", "control_flow_m3_s"), ("rotary", "angle_deg")]:
         got = dict(v[concept])
-        assert got.pop(demand).shape == got.pop("engine_flow_lpm").shape == (61,)
+        assert got.pop(demand).shape == got.pop("engine_flow_m3_s").shape == (61,)
         assert got == j[concept], concept
     # The calibration targets of the paper's CFD (Appendix A): 300 l/min at 140/134 bar,
-    # shut off by 33 l/min of control flow; the calibration meets them to 1 %.
+    # shut off by 33 l/min of control flow; the calibration meets them to 1 %. SI keys.
+    lpm = 1e-3 / 60.0
     c = v["conventional"]
-    assert c["max_flow_lpm"] == pytest.approx(300.0, rel=0.01)
-    assert c["shutoff_control_flow_lpm"] == pytest.approx(33.0, rel=0.01)
-    assert c["engine_flow_lpm"][0] == pytest.approx(c["max_flow_lpm"])
+    assert c["max_flow_m3_s"] == pytest.approx(300.0 * lpm, rel=0.01)
+    assert c["shutoff_control_flow_m3_s"] == pytest.approx(33.0 * lpm, rel=0.01)
+    assert c["engine_flow_m3_s"][0] == pytest.approx(c["max_flow_m3_s"])
     # The characteristic runs from no control flow to shut-off (1 % of the maximum flow).
-    assert c["control_flow_lpm"][0] == 0.0
-    assert c["control_flow_lpm"][-1] == pytest.approx(c["shutoff_control_flow_lpm"], rel=1e-12)
-    assert c["engine_flow_lpm"][-1] == pytest.approx(0.01 * c["max_flow_lpm"], rel=1e-3)
+    assert c["control_flow_m3_s"][0] == 0.0
+    assert c["control_flow_m3_s"][-1] == pytest.approx(c["shutoff_control_flow_m3_s"], rel=1e-12)
+    assert c["engine_flow_m3_s"][-1] == pytest.approx(0.01 * c["max_flow_m3_s"], rel=1e-3)

@@ -336,24 +336,78 @@ fn report_default_and_mark2() {
 fn vortex_compare_json() {
     let d = tempfile::tempdir().unwrap();
     let v = json(&["vortex", "compare", "--json"], d.path());
+    // SI keys, the unit in each name (issue 32 item 6: `_lpm`/`_bar` keys).
     for side in ["conventional", "rotary"] {
         for k in [
-            "max_flow_lpm",
-            "flow_gain",
+            "max_flow_m3_s",
+            "turndown",
             "control_pressure_ratio",
-            "outlet_pressure_limit_bar",
+            "outlet_pressure_limit_pa",
         ] {
             assert!(v[side][k].is_number(), "{side}.{k}");
         }
+        let keys = v[side].as_object().unwrap();
+        assert!(
+            keys.keys()
+                .all(|k| !k.ends_with("_lpm") && !k.ends_with("_bar")),
+            "{side}: {keys:?}"
+        );
     }
-    assert!(rel(v["conventional"]["max_flow_lpm"].as_f64().unwrap(), 300.0) < 0.05);
+    assert!(v["conventional"]["flow_gain"].is_number());
+    assert!(v["rotary"]["flow_gain_m3_s_per_deg"].is_number());
+    let lpm = 1e-3 / 60.0;
     assert!(
         rel(
-            v["conventional"]["shutoff_control_flow_lpm"]
+            v["conventional"]["max_flow_m3_s"].as_f64().unwrap() / lpm,
+            300.0
+        ) < 0.05
+    );
+    assert!(
+        rel(
+            v["conventional"]["shutoff_control_flow_m3_s"]
                 .as_f64()
-                .unwrap(),
+                .unwrap()
+                / lpm,
             33.0
         ) < 0.05
+    );
+    assert!(
+        rel(
+            v["conventional"]["outlet_pressure_limit_pa"]
+                .as_f64()
+                .unwrap(),
+            1e5
+        ) < 0.05
+    );
+    // The calibration: a table without --json, SI keys with it, its fragment and figure.
+    let o = phsv(&["vortex", "calibrate"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && !text.contains('{'), "{text}");
+    assert!(
+        text.contains("maximum flow (l/min)") && text.contains("[vortex]"),
+        "{text}"
+    );
+    let c = json(&["vortex", "calibrate", "--json"], d.path());
+    assert!(
+        rel(
+            c["reproduced"]["max_flow_m3_s"].as_f64().unwrap(),
+            c["targets"]["max_flow_m3_s"].as_f64().unwrap()
+        ) < 0.01
+    );
+    for f in [
+        "vortex-calibrated.toml",
+        "vortex-calibrated.svg",
+        "vortex-calibrated.csv",
+        "vortex-calibrated.h5",
+    ] {
+        assert!(d.path().join("phsv-out").join(f).exists(), "{f}");
+    }
+    // The characteristic's columns are labelled with their units.
+    let o = phsv(&["vortex", "characteristic"], d.path());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("control flow (l/min)") && text.contains("engine flow (l/min)"),
+        "{text}"
     );
     let o = phsv(
         &["vortex", "compare", "--set", "vortex.back_pressure=141e5"],

@@ -327,6 +327,9 @@ pub fn vortex_compare(
     rotary: &[(f64, f64)],
     outlet: &[(f64, Vec<(f64, f64)>)],
 ) -> Result<String> {
+    let lpm = |c: &[(f64, f64)], x: f64| -> Vec<(f64, f64)> {
+        c.iter().map(|p| (p.0 * x, p.1 / VORTEX_LPM)).collect()
+    };
     plot::stacked(&[
         (
             axes(
@@ -335,7 +338,10 @@ pub fn vortex_compare(
                 "engine flow (l/min)",
                 false,
             ),
-            vec![Series::line("conventional", conventional.to_vec())],
+            vec![Series::line(
+                "conventional",
+                lpm(conventional, 1.0 / VORTEX_LPM),
+            )],
         ),
         (
             axes(
@@ -344,7 +350,7 @@ pub fn vortex_compare(
                 "engine flow (l/min)",
                 false,
             ),
-            vec![Series::line("rotary", rotary.to_vec())],
+            vec![Series::line("rotary", lpm(rotary, 1.0))],
         ),
         (
             axes(
@@ -355,14 +361,25 @@ pub fn vortex_compare(
             ),
             outlet
                 .iter()
-                .map(|(a, pts)| Series::line(format!("{a:.0} deg"), pts.clone()))
+                .map(|(a, pts)| {
+                    Series::line(format!("{a:.0} deg"), lpm(pts, 1.0 / phsv_params::BAR))
+                })
                 .collect(),
         ),
     ])
 }
 
-/// `phsv vortex characteristic`: one concept's characteristic.
-pub fn vortex_characteristic(name: &str, x_label: &str, c: &[(f64, f64)]) -> Result<String> {
+/// One litre per minute in m³/s (the vortex figures' display unit).
+const VORTEX_LPM: f64 = 1e-3 / 60.0;
+
+/// `phsv vortex characteristic`: one concept's characteristic (SI: control flow m³/s or
+/// chamber angle degrees, engine flow m³/s; drawn in l/min).
+pub fn vortex_characteristic(name: &str, rotary: bool, c: &[(f64, f64)]) -> Result<String> {
+    let (x_label, x_scale) = if rotary {
+        ("chamber angle (deg)", 1.0)
+    } else {
+        ("control flow (l/min)", 1.0 / VORTEX_LPM)
+    };
     plot::line_chart(
         &axes(
             format!("{name} vortex valve"),
@@ -370,7 +387,12 @@ pub fn vortex_characteristic(name: &str, x_label: &str, c: &[(f64, f64)]) -> Res
             "engine flow (l/min)",
             false,
         ),
-        &[Series::line(name, c.to_vec())],
+        &[Series::line(
+            name,
+            c.iter()
+                .map(|p| (p.0 * x_scale, p.1 / VORTEX_LPM))
+                .collect(),
+        )],
     )
 }
 

@@ -1,20 +1,26 @@
 //! Characteristics and the comparison of the two concepts.
 
 use crate::calibrate::SHUTOFF_FRACTION;
-use crate::{LPM, OperatingPoint, VortexError, VortexValve};
+use crate::{OperatingPoint, VortexError, VortexValve};
 use rayon::prelude::*;
 use serde::Serialize;
 
 /// Figures of merit of one concept.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// Maximum engine flow, l/min.
-    pub max_flow_lpm: f64,
-    /// Exit-flow turndown: exit flow at zero demand over exit flow at shut-off.
+    /// Maximum engine flow (at zero demand), m³/s.
+    pub max_flow_m3_s: f64,
+    /// Exit-flow turndown: the exit flow at zero demand over the exit flow at shut-off
+    /// (how far the valve turns its outlet flow down; 1: not at all).
     pub turndown: f64,
-    /// Flow gain: maximum flow over the control flow (l/min per l/min) for the
-    /// conventional valve; maximum flow per degree (l/min per degree) for the rotary one.
-    pub flow_gain: f64,
+    /// Flow gain of the conventional valve: maximum flow over the control flow that
+    /// shuts it (m³/s per m³/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flow_gain: Option<f64>,
+    /// Flow gain of the rotary valve: maximum flow per degree of chamber angle to
+    /// shut-off, m³/s per degree.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flow_gain_m3_s_per_deg: Option<f64>,
     /// Control-port pressure at shut-off over the supply pressure (1 for the rotary valve).
     pub control_pressure_ratio: f64,
     /// Return (leakage) flow at zero demand, % of the exit flow.
@@ -23,17 +29,18 @@ pub struct Summary {
     /// % of the maximum flow.
     pub nonlinearity_percent: f64,
     /// Outlet pressure difference beyond which the flow follows the outlet pressures
-    /// instead of the demand, bar.
-    pub outlet_pressure_limit_bar: f64,
+    /// instead of the demand, Pa.
+    pub outlet_pressure_limit_pa: f64,
     /// Maximum flow with water over maximum flow with the parameter set's fluid.
     pub water_flow_ratio: f64,
-    /// Control flow that shuts the engine flow, l/min (conventional only).
+    /// Control flow that shuts the engine flow, m³/s (conventional only).
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub shutoff_control_flow_lpm: Option<f64>,
+    pub shutoff_control_flow_m3_s: Option<f64>,
     /// Chamber angle that shuts the engine flow, degrees (rotary only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shutoff_angle_deg: Option<f64>,
-    /// The characteristic: (demand, engine flow l/min).
+    /// The characteristic: (demand: control flow m³/s or chamber angle degrees, engine
+    /// flow m³/s).
     pub characteristic: Vec<(f64, f64)>,
 }
 
@@ -81,19 +88,20 @@ pub fn conventional(v: &VortexValve, n: usize) -> Result<Summary, VortexError> {
     let at_shut = v.operate(shut, 0.0, 0.0)?;
     let char: Vec<(f64, f64)> = pts
         .iter()
-        .map(|o| (o.control_flow / LPM, o.engine_flow / LPM))
+        .map(|o| (o.control_flow, o.engine_flow))
         .collect();
-    let within: Vec<(f64, f64)> = char.iter().copied().filter(|p| p.0 <= shut / LPM).collect();
+    let within: Vec<(f64, f64)> = char.iter().copied().filter(|p| p.0 <= shut).collect();
     Ok(Summary {
-        max_flow_lpm: zero.engine_flow / LPM,
+        max_flow_m3_s: zero.engine_flow,
         turndown: zero.exit_flow / at_shut.exit_flow,
-        flow_gain: zero.engine_flow / shut,
+        flow_gain: Some(zero.engine_flow / shut),
+        flow_gain_m3_s_per_deg: None,
         control_pressure_ratio: at_shut.control_pressure / v.p.supply_pressure,
         quiescent_leakage_percent: 100.0 * zero.return_flow / zero.exit_flow,
         nonlinearity_percent: nonlinearity(&within),
-        outlet_pressure_limit_bar: v.outlet_pressure_limit()? / 1e5,
+        outlet_pressure_limit_pa: v.outlet_pressure_limit()?,
         water_flow_ratio: water(v)?,
-        shutoff_control_flow_lpm: Some(shut / LPM),
+        shutoff_control_flow_m3_s: Some(shut),
         shutoff_angle_deg: None,
         characteristic: char,
     })
@@ -111,45 +119,43 @@ pub fn rotary(v: &VortexValve, n: usize) -> Result<Summary, VortexError> {
         .collect::<Result<_, _>>()?;
     let zero = pts[0];
     let at_shut = v.operate(0.0, shut, 0.0)?;
-    let char: Vec<(f64, f64)> = pts
-        .iter()
-        .map(|o| (o.angle_deg, o.engine_flow / LPM))
-        .collect();
+    let char: Vec<(f64, f64)> = pts.iter().map(|o| (o.angle_deg, o.engine_flow)).collect();
     let within: Vec<(f64, f64)> = char.iter().copied().filter(|p| p.0 <= shut).collect();
     Ok(Summary {
-        max_flow_lpm: zero.engine_flow / LPM,
+        max_flow_m3_s: zero.engine_flow,
         turndown: zero.exit_flow / at_shut.exit_flow,
-        flow_gain: zero.engine_flow / LPM / shut,
+        flow_gain: None,
+        flow_gain_m3_s_per_deg: Some(zero.engine_flow / shut),
         control_pressure_ratio: 1.0,
         quiescent_leakage_percent: 100.0 * zero.return_flow / zero.exit_flow,
         nonlinearity_percent: nonlinearity(&within),
-        outlet_pressure_limit_bar: v.outlet_pressure_limit()? / 1e5,
+        outlet_pressure_limit_pa: v.outlet_pressure_limit()?,
         water_flow_ratio: water(v)?,
-        shutoff_control_flow_lpm: None,
+        shutoff_control_flow_m3_s: None,
         shutoff_angle_deg: Some(shut),
         characteristic: char,
     })
 }
 
-/// One curve of the outlet study: the angle (degrees) and (outlet difference bar,
-/// engine flow l/min) points.
+/// One curve of the outlet study: the angle (degrees) and (outlet difference Pa,
+/// engine flow m³/s) points.
 pub type Curve = (f64, Vec<(f64, f64)>);
 
-/// Engine flow (l/min) of the rotary valve against outlet pressure difference (bar) at
-/// the given angles: the outlet-pressure study.
+/// Engine flow (m³/s) of the rotary valve against outlet pressure difference (Pa) at
+/// the given angles (degrees): the outlet-pressure study.
 pub fn outlet_study(
     v: &VortexValve,
     angles: &[f64],
-    dp_bar: &[f64],
+    dp_pa: &[f64],
 ) -> Result<Vec<Curve>, VortexError> {
     angles
         .iter()
         .map(|&a| {
             Ok((
                 a,
-                dp_bar
+                dp_pa
                     .iter()
-                    .map(|&d| v.operate(0.0, a, d * 1e5).map(|o| (d, o.engine_flow / LPM)))
+                    .map(|&d| v.operate(0.0, a, d).map(|o| (d, o.engine_flow)))
                     .collect::<Result<Vec<_>, _>>()?,
             ))
         })

@@ -87,12 +87,12 @@ fn calibration_and_held_back_prediction() {
     let v = VortexValve::new(&cal, &p.rotary_vortex).unwrap();
     let s = conventional(&v, 41).unwrap();
     assert!(
-        (s.max_flow_lpm - 300.0).abs() / 300.0 < 0.05,
+        (s.max_flow_m3_s / LPM - 300.0).abs() / 300.0 < 0.05,
         "{}",
-        s.max_flow_lpm
+        s.max_flow_m3_s
     );
-    assert!((s.shutoff_control_flow_lpm.unwrap() - 33.0).abs() / 33.0 < 0.05);
-    assert!((s.outlet_pressure_limit_bar - 1.0).abs() < 0.05);
+    assert!((s.shutoff_control_flow_m3_s.unwrap() / LPM - 33.0).abs() / 33.0 < 0.05);
+    assert!((s.outlet_pressure_limit_pa / 1e5 - 1.0).abs() < 0.05);
     assert!(
         (s.control_pressure_ratio - held_back::CONTROL_PRESSURE_RATIO).abs()
             / held_back::CONTROL_PRESSURE_RATIO
@@ -101,8 +101,8 @@ fn calibration_and_held_back_prediction() {
         s.control_pressure_ratio
     );
     assert!(
-        (s.flow_gain - held_back::FLOW_GAIN).abs() / held_back::FLOW_GAIN < 0.15,
-        "{}",
+        (s.flow_gain.unwrap() - held_back::FLOW_GAIN).abs() / held_back::FLOW_GAIN < 0.15,
+        "{:?}",
         s.flow_gain
     );
     // eta and n are calibrated to one number (the shut-off flow), so only their
@@ -111,8 +111,8 @@ fn calibration_and_held_back_prediction() {
     assert!((cal.exit_discharge_coefficient - p.vortex.exit_discharge_coefficient).abs() < 1e-3);
     let d = conventional(&valve(&[]), 41).unwrap();
     assert!(
-        (d.shutoff_control_flow_lpm.unwrap() - 33.0).abs() / 33.0 < 0.01
-            && (d.max_flow_lpm - 300.0).abs() / 300.0 < 0.01
+        (d.shutoff_control_flow_m3_s.unwrap() / LPM - 33.0).abs() / 33.0 < 0.01
+            && (d.max_flow_m3_s / LPM - 300.0).abs() / 300.0 < 0.01
     );
 }
 
@@ -128,7 +128,7 @@ fn rotary_characteristic_and_outlet_pressure_study() {
     let large = (q(12.0) - q(18.0)) / 6.0;
     assert!(large > 10.0 * small, "slopes {small} vs {large} l/min/deg");
     assert!(r.shutoff_angle_deg.unwrap() > 10.0);
-    let study = outlet_study(&v, &[0.0, 10.0, 20.0, 30.0], &[-1.2, 1.2]).unwrap();
+    let study = outlet_study(&v, &[0.0, 10.0, 20.0, 30.0], &[-1.2e5, 1.2e5]).unwrap();
     for (angle, pts) in &study {
         // Engine outlet 1.2 bar higher: nothing reaches it; 1.2 bar lower: all of it.
         assert!(pts[1].1 < 1e-9, "angle {angle}: {pts:?}");

@@ -1,14 +1,11 @@
-//! The vortex figures' data in SI (the characteristics are computed in l/min and bar).
+//! The vortex figures' data (the library's SI values, one column per quantity).
 
 use super::DataTable;
 
-/// One litre per minute in m³/s.
-const LPM: f64 = 1e-3 / 60.0;
-
-/// A characteristic: conventional (control flow l/min → engine flow l/min) or rotary
-/// (chamber angle deg → engine flow l/min), as SI columns.
+/// A characteristic: conventional (control flow m³/s → engine flow m³/s) or rotary
+/// (chamber angle deg → engine flow m³/s).
 pub fn characteristic(rotary: bool, c: &[(f64, f64)]) -> DataTable {
-    let y: Vec<f64> = c.iter().map(|p| p.1 * LPM).collect();
+    let y: Vec<f64> = c.iter().map(|p| p.1).collect();
     if rotary {
         DataTable::new("rotary vortex valve: engine flow against chamber angle")
             .col("chamber_angle_deg", "deg", c.iter().map(|p| p.0).collect())
@@ -18,7 +15,7 @@ pub fn characteristic(rotary: bool, c: &[(f64, f64)]) -> DataTable {
             .col(
                 "control_flow_m3_s",
                 "m^3/s",
-                c.iter().map(|p| p.0 * LPM).collect(),
+                c.iter().map(|p| p.0).collect(),
             )
             .col("engine_flow_m3_s", "m^3/s", y)
     }
@@ -50,10 +47,10 @@ pub fn compare(
     let n = conventional.len();
     add(
         0,
-        conventional.iter().map(|p| p.0 * LPM).collect(),
+        conventional.iter().map(|p| p.0).collect(),
         nan(n),
         nan(n),
-        conventional.iter().map(|p| p.1 * LPM).collect(),
+        conventional.iter().map(|p| p.1).collect(),
     );
     let n = rotary.len();
     add(
@@ -61,7 +58,7 @@ pub fn compare(
         nan(n),
         rotary.iter().map(|p| p.0).collect(),
         nan(n),
-        rotary.iter().map(|p| p.1 * LPM).collect(),
+        rotary.iter().map(|p| p.1).collect(),
     );
     for (k, (angle, pts)) in outlet.iter().enumerate() {
         let n = pts.len();
@@ -69,8 +66,8 @@ pub fn compare(
             2 + k,
             nan(n),
             vec![*angle; n],
-            pts.iter().map(|p| p.0 * phsv_params::BAR).collect(),
-            pts.iter().map(|p| p.1 * LPM).collect(),
+            pts.iter().map(|p| p.0).collect(),
+            pts.iter().map(|p| p.1).collect(),
         );
     }
     t
