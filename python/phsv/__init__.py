@@ -16,8 +16,9 @@ The valve
     when that package is installed).
 
 Fitting
-    :func:`fit` — Bouc-Wen hysteresis (Eqs 64-65) fitted to a measured loop;
-    :func:`fit_models`.
+    :func:`fit` — the models of ``phsv fit`` (the thesis's Bouc-Wen, Eqs 64-65,
+    Prandtl-Ishlinskii, Preisach, rate-dependent, creep; the automatic choice by
+    default) fitted to a measured loop, as the CLI fits it; :func:`fit_models`.
 
 Design
     :func:`tradeoff_grid` (Figs 5.2-5.5, Eqs 138, 140) in this process, :func:`sweep`

@@ -1,62 +1,81 @@
-//! `phsv.fit`: a hysteresis model fitted to one measured loop (`phsv_fit`), with the
-//! same search and pre-processing as `phsv fit`.
+//! `phsv.fit`: a hysteresis model fitted to one measured loop, through the same study
+//! as `phsv fit` (`phsv_fit::study::of_loops`): the same models, defaults, search and
+//! pre-processing, so a Python fit is the CLI's fit of the same samples.
 //!
-//! Every model name goes through [`problem`], the one adapter from a name to a
-//! [`Problem`]: a model added to `phsv_fit` is bound by adding one arm there and one
-//! line to [`MODELS`].
+//! One model beyond the CLI's: `general`, the Bouc–Wen oscillator of the benchmark
+//! (`phsv_fit::models::General`), fitted by [`fitter::fit`].
 
 use crate::convert::{self, array1, array2};
 use crate::errors::{Result, value};
 use phsv_fit::data::{Columns, Loop, Preprocess};
 use phsv_fit::fitter::{self, Model, Problem};
+use phsv_fit::hysteresis::{Kind, Settings};
 use phsv_fit::models::General;
+use phsv_fit::study;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-/// The models `fit` accepts, with what each is.
+/// The models `fit` accepts, with what each is: `phsv fit --model`'s, then `general`.
 pub const MODELS: &[(&str, &str)] = &[
+    (
+        "auto",
+        "every candidate below (but general) fitted, the lowest corrected Akaike criterion of the fit residual chosen (as phsv fit's default)",
+    ),
     (
         "thesis",
         "the thesis's actuator form of Bouc-Wen, quasi-static y = d_v u - n + offset (Eqs 64-65)",
     ),
     (
+        "prandtl-ishlinskii",
+        "Prandtl-Ishlinskii: play operators, non-negative weights, cubic polynomial",
+    ),
+    ("preisach", "discretised Preisach (hysteron-cell weights)"),
+    (
+        "rate-dependent",
+        "Prandtl-Ishlinskii through a fitted first-order lag",
+    ),
+    (
+        "creep",
+        "Prandtl-Ishlinskii with creep operators in parallel",
+    ),
+    (
         "general",
-        "the general Bouc-Wen oscillator (benchmark form, nu fixed at 1), Runge-Kutta",
+        "the general Bouc-Wen oscillator (benchmark form, nu fixed at 1), Runge-Kutta; not a phsv fit model",
     ),
 ];
 
-/// The fit problem of `model` on `loop_`: the search boxes, swarm and local stage of
-/// `phsv fit --model NAME`.
-fn problem(model: &str, loop_: Loop, max_iters: u64, seed: u64) -> Result<Problem> {
-    let (m, params) = match model {
-        "thesis" => (
-            Model::Thesis,
-            fitter::thesis_specs(std::slice::from_ref(&loop_)),
-        ),
-        "general" => (
-            Model::General {
-                substeps: 20,
-                periodic: false,
-                integrator: phsv_fit::general::Integrator::RungeKutta4,
-            },
-            fitter::general_specs(&General::benchmark(), 100.0),
-        ),
-        other => {
+/// The kind of `model` (`None`: the automatic choice), or an error listing the names.
+fn kind(model: &str) -> Result<Option<Kind>> {
+    if model == "auto" {
+        return Ok(None);
+    }
+    Kind::CANDIDATES
+        .iter()
+        .find(|k| k.label() == model)
+        .map(|k| Some(*k))
+        .ok_or_else(|| {
             let names: Vec<&str> = MODELS.iter().map(|m| m.0).collect();
-            return Err(value(format!(
-                "model = {other:?}: allowed models are {}",
+            value(format!(
+                "model = {model:?}: allowed models are {}",
                 names.join(", ")
-            )));
-        }
-    };
-    Ok(Problem {
-        model: m,
-        params,
+            ))
+        })
+}
+
+/// The benchmark oscillator's fit problem on `loop_`.
+fn general_problem(loop_: Loop, max_iters: u64, seed: u64) -> Problem {
+    Problem {
+        model: Model::General {
+            substeps: 20,
+            periodic: false,
+            integrator: phsv_fit::general::Integrator::RungeKutta4,
+        },
+        params: fitter::general_specs(&General::benchmark(), 100.0),
         loops: vec![loop_],
         swarm: (30, 60),
         local: (max_iters, 1e-14),
         seed,
-    })
+    }
 }
 
 fn columns() -> Columns {
@@ -90,24 +109,27 @@ pub fn fit_models() -> Vec<(&'static str, &'static str)> {
 }
 
 /// Fit a hysteresis model to a measured loop: input ``u`` (e.g. volts) and output ``y``
-/// (e.g. displacement) at times ``t`` [s], by output-error least squares (a particle
-/// swarm over the bounded box, then Nelder-Mead), as ``phsv fit`` does. The output's
-/// mean is removed first unless ``keep_mean``. ``model="thesis"`` is the Bouc-Wen
-/// actuator form of Eqs 64-65, ``"general"`` the Bouc-Wen oscillator
-/// (``phsv.fit_models()`` lists them). ``validate=(t, u, y)`` scores the fitted
-/// parameters, unchanged, on a second loop with the same pre-processing.
+/// (e.g. displacement) at times ``t`` [s], as ``phsv fit`` does with the same samples:
+/// the same models (``phsv.fit_models()``; default ``"auto"``, the CLI's choice by the
+/// corrected Akaike criterion on the fit data alone), the same resolution settings
+/// and search, the output's mean kept unless ``remove_mean`` (as the CLI). ``"general"``
+/// (the Bouc-Wen oscillator of the benchmark) is fitted here only. ``validate=(t, u, y)``
+/// scores the fitted model, unchanged, on a second loop with the same pre-processing
+/// (it never enters the choice).
 ///
 /// Returns ``model``, ``parameters`` and ``standard_errors`` (dicts by name),
-/// ``correlation`` (array), ``combinations`` (best and least determined parameter
-/// combinations), ``rms`` and ``nrmse`` (RMS over the output range), ``relative_rms``,
-/// ``samples``, ``cost``, ``iterations``, ``evaluations``, ``preprocessing`` (the steps
-/// in words), ``t``, ``u``, ``y`` (the data as fitted) and ``fitted`` (the model's output)
-/// arrays, ``validation`` when asked for, and for the thesis form ``hysteresis``: the
-/// ``{"hysteresis.model": "bouc-wen", "hysteresis.alpha": ...}`` overrides for
-/// ``Params.update`` (``d_v`` is in the data's units: set ``hysteresis.d_v`` in m/V for
-/// the valve's deflector, default k1).
+/// ``correlation`` (array), ``combinations``, ``rms`` and ``nrmse`` (RMS over the
+/// output range), ``relative_rms``, ``samples``, ``cost``, ``iterations``,
+/// ``evaluations``, ``preprocessing`` (the steps in words), ``at_bounds`` (parameters
+/// that ended on a bound of their box), ``warnings``, ``fitted_max_input`` (the largest
+/// input magnitude fitted), ``t``, ``u``, ``y`` (the data as fitted) and ``fitted`` (the
+/// model's output) arrays, ``selection`` for ``"auto"``, ``validation`` when asked for,
+/// and, when a thesis-form fit exists, ``hysteresis``: the ``{"hysteresis.model":
+/// "bouc-wen", "hysteresis.alpha": ..., "hysteresis.fitted_max_input_v": ...}``
+/// overrides for ``Params.update`` (``d_v`` is in the data's units: set
+/// ``hysteresis.d_v`` in m/V for the valve's deflector, default k1).
 #[pyfunction]
-#[pyo3(signature = (t, u, y, model = "thesis", *, keep_mean = false, max_iters = 4000, seed = 11, validate = None))]
+#[pyo3(signature = (t, u, y, model = "auto", *, remove_mean = false, max_iters = 4000, seed = 11, plays = 16, polynomial = 3, preisach_levels = 10, creep = 6, validate = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -115,30 +137,120 @@ pub fn fit<'py>(
     u: &Bound<'py, PyAny>,
     y: &Bound<'py, PyAny>,
     model: &str,
-    keep_mean: bool,
+    remove_mean: bool,
     max_iters: u64,
     seed: u64,
+    plays: usize,
+    polynomial: usize,
+    preisach_levels: usize,
+    creep: usize,
     validate: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
 ) -> Result<Bound<'py, PyDict>> {
     if max_iters == 0 {
         return Err(value("max_iters = 0: must be >= 1"));
     }
     let prep = Preprocess {
-        remove_output_mean: !keep_mean,
+        remove_output_mean: remove_mean,
         ..Preprocess::default()
     };
-    let (mut fit_loops, applied) = prep.fit(&[read_loop("fit data", t, u, y)?])?;
-    let loop_ = fit_loops.remove(0);
-    let steps = applied.steps.clone();
-    // Validation data go through the same steps with the *fit* data's output shift
-    // (phsv fit --validate does the same), never a statistic of their own.
-    let val = match &validate {
-        Some((vt, vu, vy)) => {
-            Some(applied.validation(&read_loop("validation data", vt, vu, vy)?)?)
+    let raw = read_loop("fit data", t, u, y)?;
+    let val_raw = match &validate {
+        Some((vt, vu, vy)) => vec![read_loop("validation data", vt, vu, vy)?],
+        None => vec![],
+    };
+    if model == "general" {
+        return general(py, raw, val_raw, &prep, max_iters, seed);
+    }
+    let k = kind(model)?;
+    let settings = Settings {
+        plays,
+        polynomial,
+        preisach_levels,
+        creep,
+        max_iters,
+        seed,
+    };
+    let s = py.detach(|| {
+        study::of_loops(
+            std::slice::from_ref(&raw),
+            &val_raw,
+            &prep,
+            k,
+            &settings,
+            columns(),
+            vec![],
+            &|_| {},
+        )
+    })?;
+    let o = &s.outcome;
+    let d = PyDict::new(py);
+    d.set_item("model", o.kind.label())?;
+    let named = |v: &[f64]| -> Result<Bound<'py, PyDict>> {
+        let m = PyDict::new(py);
+        for (n, x) in o.names.iter().zip(v) {
+            m.set_item(n, *x)?;
         }
+        Ok(m)
+    };
+    d.set_item("parameters", named(&o.values)?)?;
+    d.set_item("standard_errors", named(&o.std)?)?;
+    let n = o.correlation.len();
+    d.set_item(
+        "correlation",
+        array2(py, n, n, o.correlation.iter().flatten().copied().collect())?,
+    )?;
+    d.set_item("combinations", convert::serde(py, &o.combinations)?)?;
+    let lf = &o.loops[0];
+    d.set_item("rms", lf.rms)?;
+    d.set_item("nrmse", lf.nrmse)?;
+    d.set_item("relative_rms", lf.relative_rms)?;
+    d.set_item("samples", lf.samples)?;
+    d.set_item("cost", o.cost)?;
+    d.set_item("iterations", o.iterations)?;
+    d.set_item("evaluations", o.evaluations)?;
+    d.set_item("preprocessing", s.applied.steps.clone())?;
+    d.set_item("at_bounds", o.at_bounds.clone())?;
+    d.set_item("warnings", phsv_report::fit::fit_warnings(&s))?;
+    d.set_item("fitted_max_input", s.max_input())?;
+    let l = &s.fit[0];
+    d.set_item("t", array1(py, l.t.clone()))?;
+    d.set_item("u", array1(py, l.input.clone()))?;
+    d.set_item("y", array1(py, l.output.clone()))?;
+    d.set_item("fitted", array1(py, s.predicted[0].clone()))?;
+    if let Some(sel) = &s.selection {
+        d.set_item("selection", convert::serde(py, sel)?)?;
+    }
+    if let Some(v) = s.validation_fits.first() {
+        d.set_item("validation", convert::serde(py, v)?)?;
+    }
+    if let Some(th) = &s.thesis {
+        let h = PyDict::new(py);
+        h.set_item("hysteresis.model", "bouc-wen")?;
+        h.set_item("hysteresis.alpha", th.alpha)?;
+        h.set_item("hysteresis.beta", th.beta)?;
+        h.set_item("hysteresis.gamma", th.gamma)?;
+        h.set_item("hysteresis.fitted_max_input_v", s.max_input())?;
+        d.set_item("hysteresis", h)?;
+    }
+    Ok(d)
+}
+
+/// `model = "general"`: the benchmark oscillator, by the fitter directly.
+fn general<'py>(
+    py: Python<'py>,
+    raw: Loop,
+    val_raw: Vec<Loop>,
+    prep: &Preprocess,
+    max_iters: u64,
+    seed: u64,
+) -> Result<Bound<'py, PyDict>> {
+    let (mut fit_loops, applied) = prep.fit(std::slice::from_ref(&raw))?;
+    let loop_ = fit_loops.remove(0);
+    let val = match val_raw.first() {
+        Some(v) => Some(applied.validation(v)?),
         None => None,
     };
-    let pr = problem(model, loop_.clone(), max_iters, seed)?;
+    let pr = general_problem(loop_.clone(), max_iters, seed);
     let (r, fitted, validation) = py.detach(|| -> Result<_> {
         let r = fitter::fit(&pr)?;
         let fitted = pr.model.simulate(&r.values, &loop_);
@@ -148,7 +260,7 @@ pub fn fit<'py>(
         Ok((r, fitted, validation))
     })?;
     let d = PyDict::new(py);
-    d.set_item("model", model)?;
+    d.set_item("model", "general")?;
     let named = |v: &[f64]| -> Result<Bound<'py, PyDict>> {
         let m = PyDict::new(py);
         for (n, x) in r.names.iter().zip(v) {
@@ -172,21 +284,14 @@ pub fn fit<'py>(
     d.set_item("cost", r.cost)?;
     d.set_item("iterations", r.iterations)?;
     d.set_item("evaluations", r.evaluations)?;
-    d.set_item("preprocessing", steps)?;
+    d.set_item("preprocessing", applied.steps.clone())?;
+    d.set_item("at_bounds", r.at_bounds.clone())?;
     d.set_item("t", array1(py, loop_.t.clone()))?;
     d.set_item("u", array1(py, loop_.input.clone()))?;
     d.set_item("y", array1(py, loop_.output.clone()))?;
     d.set_item("fitted", array1(py, fitted))?;
     if let Some(v) = validation {
         d.set_item("validation", convert::serde(py, &v)?)?;
-    }
-    if matches!(pr.model, Model::Thesis) {
-        let h = PyDict::new(py);
-        h.set_item("hysteresis.model", "bouc-wen")?;
-        for (i, n) in [(1, "alpha"), (2, "beta"), (3, "gamma")] {
-            h.set_item(format!("hysteresis.{n}"), r.values[i])?;
-        }
-        d.set_item("hysteresis", h)?;
     }
     Ok(d)
 }

@@ -14,32 +14,63 @@ def load_yan9a(repo, name):
     return path, d[YAN9A[0]], d[YAN9A[1]], d[YAN9A[2]]
 
 
-def test_fit_of_a_measured_loop_is_phsv_fit(repo, cli):
-    path, t, u, y = load_yan9a(repo, "Model_Vi_Do.csv")
-    vpath, vt, vu, vy = load_yan9a(repo, "Test_Vi_Do_Di.csv")
-    r = phsv.fit(t, u, y, validate=(vt, vu, vy))
-    j = cli(
+def cli_fit(cli, path, *extra):
+    return cli(
         "fit", path, "--input-column", YAN9A[1], "--output-column", YAN9A[2], "--time-column", YAN9A[0],
-        "--validate", vpath, "--model", "thesis", "--remove-mean", "--json",
+        *extra, "--json",
     )
-    assert r["model"] == j["model"] == "thesis"
+
+
+def assert_same_fit(r, j):
+    assert r["model"] == j["model"]
     assert r["parameters"] == j["parameters"]
     assert r["standard_errors"] == j["standard_errors"]
     assert r["correlation"].tolist() == j["correlation"]
     assert r["combinations"] == j["combinations"]
-    for k in ["rms", "nrmse", "relative_rms", "samples", "cost", "iterations", "evaluations"]:
+    for k in ["rms", "nrmse", "relative_rms", "samples", "cost", "iterations", "evaluations", "at_bounds", "warnings", "fitted_max_input"]:
         assert r[k] == j[k], k
-    assert r["validation"]["rms"] == j["validation"][0]["rms"]
     assert r["preprocessing"] == j["preprocessing"]["steps"]
-    # The arrays are the data as fitted (mean removed) and the model's output.
+
+
+def test_fit_of_a_measured_loop_is_phsv_fit(repo, cli):
+    path, t, u, y = load_yan9a(repo, "Model_Vi_Do.csv")
+    vpath, vt, vu, vy = load_yan9a(repo, "Test_Vi_Do_Di.csv")
+    # The CLI's defaults (the output mean kept), the thesis form.
+    r = phsv.fit(t, u, y, model="thesis", validate=(vt, vu, vy))
+    j = cli_fit(cli, path, "--validate", vpath, "--model", "thesis")
+    assert r["model"] == "thesis"
+    assert_same_fit(r, j)
+    assert r["validation"]["rms"] == j["validation"][0]["rms"]
+    # The arrays are the data as fitted and the model's output.
     assert r["fitted"].shape == r["y"].shape == t.shape and r["fitted"].dtype == np.float64
     assert np.sqrt(np.mean((r["fitted"] - r["y"]) ** 2)) == pytest.approx(r["rms"], rel=1e-9)
-    assert r["y"].mean() == pytest.approx(0.0, abs=1e-9 * np.ptp(y))
-    # The overrides a valve parameter set takes (alpha, beta, gamma of Eq 64).
+    assert np.array_equal(r["y"], y)
+    # --remove-mean is remove_mean=True, with the same numbers.
+    rm = phsv.fit(t, u, y, model="thesis", remove_mean=True)
+    jm = cli_fit(cli, path, "--model", "thesis", "--remove-mean")
+    assert_same_fit(rm, jm)
+    assert rm["y"].mean() == pytest.approx(0.0, abs=1e-9 * np.ptp(y))
+    # The overrides a valve parameter set takes (alpha, beta, gamma of Eq 64), with the
+    # input range they were fitted on.
     h = r["hysteresis"]
     assert h["hysteresis.model"] == "bouc-wen"
+    assert h["hysteresis.fitted_max_input_v"] == pytest.approx(np.abs(u).max())
     p = phsv.Params().update(h)
     assert p["hysteresis.alpha"] == r["parameters"]["alpha"]
+
+
+@pytest.mark.parametrize("model", ["prandtl-ishlinskii", "auto"])
+def test_every_cli_model_fits_the_same_from_python(repo, cli, model):
+    # Issue 32 item 5: Python refused prandtl-ishlinskii; every phsv fit model is the
+    # CLI's fit of the same samples, and the default is the CLI's (auto).
+    path, t, u, y = load_yan9a(repo, "Model_Vi_Do.csv")
+    r = phsv.fit(t, u, y) if model == "auto" else phsv.fit(t, u, y, model=model)
+    j = cli_fit(cli, path) if model == "auto" else cli_fit(cli, path, "--model", model)
+    assert_same_fit(r, j)
+    if model == "auto":
+        assert r["selection"]["chosen"] == j["selection"]["chosen"]
+        timeless = lambda scores: [{k: v for k, v in sc.items() if k != "seconds"} for sc in scores]
+        assert timeless(r["selection"]["scores"]) == timeless(j["selection"]["scores"])
 
 
 def test_round_trip_params_simulate_fit():
@@ -65,11 +96,11 @@ def test_round_trip_params_simulate_fit():
 
 def test_fit_models_and_errors():
     names = [m[0] for m in phsv.fit_models()]
-    assert names[:2] == ["thesis", "general"]
+    assert names == ["auto", "thesis", "prandtl-ishlinskii", "preisach", "rate-dependent", "creep", "general"]
     t = np.linspace(0.0, 1.0, 50)
     u = np.sin(2 * np.pi * t)
-    with pytest.raises(ValueError, match=r'model = "preisach": allowed models are thesis, general'):
-        phsv.fit(t, u, u, model="preisach")
+    with pytest.raises(ValueError, match=r'model = "bouc": allowed models are auto, thesis, prandtl-ishlinskii'):
+        phsv.fit(t, u, u, model="bouc")
     with pytest.raises(ValueError, match=r"input column `u` is constant"):
         phsv.fit(t, np.ones_like(t), u)
     with pytest.raises(ValueError, match=r"columns differ in length"):

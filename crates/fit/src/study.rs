@@ -168,21 +168,47 @@ pub fn run(req: &Request, progress: &(dyn Fn(&str) + Sync)) -> Result<Study, Fit
         .iter()
         .map(&mut read)
         .collect::<Result<_, _>>()?;
-    let (fit, applied) = req.preprocess.fit(&raw)?;
+    of_loops(
+        &raw,
+        &val_raw,
+        &req.preprocess,
+        req.model,
+        &req.settings,
+        columns,
+        column_notes,
+        progress,
+    )
+}
+
+/// [`run`] on loops already read (the Python package's arrays go through it, so that a
+/// fit there is the CLI's): pre-processing by `preprocess` (statistics of `raw` only,
+/// applied unchanged to `validation`), then `model` or, for `None`, the automatic
+/// choice on the fit loops alone.
+#[allow(clippy::too_many_arguments)]
+pub fn of_loops(
+    raw: &[Loop],
+    val_raw: &[Loop],
+    preprocess: &Preprocess,
+    model: Option<Kind>,
+    settings: &Settings,
+    columns: Columns,
+    column_notes: Vec<String>,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Study, FitError> {
+    let (fit, applied) = preprocess.fit(raw)?;
     let validation: Vec<Loop> = val_raw
         .iter()
         .map(|l| applied.validation(l))
         .collect::<Result<_, _>>()?;
     let t0 = std::time::Instant::now();
-    let (outcome, selection, others) = match req.model {
+    let (outcome, selection, others) = match model {
         Some(k) => {
             progress(k.label());
-            (hysteresis::fit_kind(k, &fit, &req.settings)?, None, vec![])
+            (hysteresis::fit_kind(k, &fit, settings)?, None, vec![])
         }
         None => {
             // Chosen on the fit data alone: the validation loops only report.
-            let (o, s, rest) =
-                hysteresis::select(&fit, &Kind::CANDIDATES, &req.settings, progress)?;
+            let (o, s, rest) = hysteresis::select(&fit, &Kind::CANDIDATES, settings, progress)?;
             (o, Some(s), rest)
         }
     };
@@ -191,9 +217,9 @@ pub fn run(req: &Request, progress: &(dyn Fn(&str) + Sync)) -> Result<Study, Fit
         .or_else(|| others.iter().find_map(hysteresis::thesis_model))
     {
         Some(t) => Some(t),
-        None if req.model.is_none() => {
+        None if model.is_none() => {
             progress("thesis form for the parameter file");
-            hysteresis::fit_kind(Kind::Thesis, &fit, &req.settings)
+            hysteresis::fit_kind(Kind::Thesis, &fit, settings)
                 .ok()
                 .and_then(|o| hysteresis::thesis_model(&o))
         }
