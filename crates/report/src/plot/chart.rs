@@ -131,17 +131,21 @@ fn panel<DB: DrawingBackend>(
         (entries, fits)
     };
     let (w, h) = legend_size(&entries);
-    let right = if fits || entries.is_empty() {
-        0
-    } else {
-        w.ceil() as u32 + px(8)
-    };
+    // Beside the plot only while the plot keeps most of the width: a legend wider than
+    // a third of the panel goes over the plot's top right instead.
+    let beside = !fits && !entries.is_empty() && w <= area.dim_in_pixel().0 as f64 / 3.0;
+    let right = if beside { w.ceil() as u32 + px(8) } else { 0 };
     let frame = axes_on(area, axes, &r, right, true)?;
     overlay.occupied.clear();
     overlay.references(&frame, &axes.references);
     let entries = overlay.series(&frame, &series);
     let rect = frame.rect();
-    let at = place_legend(rect, &overlay.occupied, w, h).unwrap_or((rect.2 + px(8) as f64, rect.1));
+    let outside = if beside {
+        (rect.2 + px(8) as f64, rect.1)
+    } else {
+        ((rect.2 - w).max(rect.0), rect.1)
+    };
+    let at = place_legend(rect, &overlay.occupied, w, h).unwrap_or(outside);
     overlay.legend(&entries, at);
     Ok(())
 }

@@ -239,11 +239,43 @@ pub fn merge_coincident(series: Vec<Series>) -> Vec<Series> {
     out.into_iter()
         .map(|(mut s, labels)| {
             if labels.len() > 1 {
-                s.label = format!("{} (coincide)", labels.join(" = "));
+                s.label = coincide_label(&labels);
             }
             s
         })
         .collect()
+}
+
+/// One legend label for curves that coincide: the words every label shares at its start
+/// and end said once ("orifice model 70 = 140 = 280 bar (coincide)"), so the legend stays
+/// narrow enough to leave the plot its width.
+fn coincide_label(labels: &[String]) -> String {
+    let words: Vec<Vec<&str>> = labels.iter().map(|l| l.split(' ').collect()).collect();
+    let shortest = words.iter().map(Vec::len).min().unwrap_or(0);
+    let pre = (0..shortest)
+        .take_while(|&k| words.iter().all(|w| w[k] == words[0][k]))
+        .count();
+    let back = |w: &Vec<&str>, k: usize| w[w.len() - 1 - k] == words[0][words[0].len() - 1 - k];
+    let post = (0..shortest - pre)
+        .take_while(|&k| words.iter().all(|w| back(w, k)))
+        .count();
+    let middles: Vec<String> = words
+        .iter()
+        .map(|w| w[pre..w.len() - post].join(" "))
+        .collect();
+    if middles.iter().any(String::is_empty) {
+        return format!("{} (coincide)", labels.join(" = "));
+    }
+    let w0 = &words[0];
+    let parts: Vec<String> = [
+        w0[..pre].join(" "),
+        middles.join(" = "),
+        w0[w0.len() - post..].join(" "),
+    ]
+    .into_iter()
+    .filter(|p| !p.is_empty())
+    .collect();
+    format!("{} (coincide)", parts.join(" "))
 }
 
 /// Rewrite the plotters document to its display size (`width`/`height` divided by `S`,
@@ -302,7 +334,7 @@ mod tests {
         let c = Series::line("other", vec![(0.0, 1.0), (1.0, 3.0)]);
         let m = merge_coincident(vec![a, b, c]);
         assert_eq!(m.len(), 2);
-        assert_eq!(m[0].label, "70 bar = 140 bar (coincide)");
+        assert_eq!(m[0].label, "70 = 140 bar (coincide)");
         assert_eq!(m[1].label, "other");
     }
 
@@ -312,5 +344,32 @@ mod tests {
         let out = finish(svg.into(), "<g/>");
         assert!(out.starts_with("<svg width=\"820\" height=\"520\" viewBox=\"0 0 3280 2080\">"));
         assert!(out.ends_with("x<g/></svg>\n"));
+    }
+}
+
+#[cfg(test)]
+mod coincide_tests {
+    use super::coincide_label;
+
+    #[test]
+    fn coinciding_labels_share_their_common_words() {
+        let l = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            coincide_label(&l(&[
+                "orifice model 70 bar",
+                "orifice model 140 bar",
+                "orifice model 280 bar"
+            ])),
+            "orifice model 70 = 140 = 280 bar (coincide)"
+        );
+        assert_eq!(
+            coincide_label(&l(&["linear", "table"])),
+            "linear = table (coincide)"
+        );
+        // One label inside another: nothing to factor out.
+        assert_eq!(
+            coincide_label(&l(&["model", "model 2"])),
+            "model = model 2 (coincide)"
+        );
     }
 }

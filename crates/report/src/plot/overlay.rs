@@ -248,6 +248,16 @@ impl Overlay {
                     } else {
                         String::new()
                     };
+                    let finite: Vec<&(f64, f64)> = s
+                        .points
+                        .iter()
+                        .filter(|p| p.0.is_finite() && p.1.is_finite())
+                        .collect();
+                    if let [only] = finite[..] {
+                        // A curve of one point has no length to draw: a square (solid
+                        // line) or a hollow diamond (dashed) at the point instead.
+                        self.lone_point(frame, *only, &label, &c, s.mark == Mark::Dashed);
+                    }
                     for run in runs(frame, &s.points) {
                         self.sample(&run);
                         let _ = writeln!(
@@ -284,6 +294,42 @@ impl Overlay {
             }
         }
         entries
+    }
+
+    /// The marker of a one-point curve at `p` (inside the frame only).
+    fn lone_point(&mut self, frame: &Frame, p: (f64, f64), label: &str, c: &str, dashed: bool) {
+        let r = frame.rect();
+        let (x, y) = frame.pt(p);
+        if !(x.is_finite() && y.is_finite() && x >= r.0 && x <= r.2 && y >= r.1 && y <= r.3) {
+            return;
+        }
+        let d = 5.0 * S as f64;
+        self.occupied.push((x - d, y - d, x + d, y + d));
+        let _ = if dashed {
+            writeln!(
+                self.svg,
+                "<polygon class=\"series-point\" data-label=\"{label}\" points=\"{:.2},{:.2} {:.2},{:.2} {:.2},{:.2} {:.2},{:.2}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"{LINE_W}\"/>",
+                x,
+                y - d,
+                x + d,
+                y,
+                x,
+                y + d,
+                x - d,
+                y
+            )
+        } else {
+            let h = 0.8 * d;
+            writeln!(
+                self.svg,
+                "<rect class=\"series-point\" data-label=\"{label}\" x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"{c}\" stroke=\"#ffffff\" stroke-width=\"{}\"/>",
+                x - h,
+                y - h,
+                2.0 * h,
+                2.0 * h,
+                S
+            )
+        };
     }
 
     /// Mark the pixels of a polyline as occupied (sampled every 2 display px).
