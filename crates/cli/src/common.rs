@@ -71,6 +71,28 @@ impl Common {
         }
     }
 
+    /// Write a figure's data beside it (`NAME.csv`, `NAME.h5`), the HDF5 file naming
+    /// the parameter set and force model that made it, with every resolved parameter;
+    /// returns the JSON of both paths.
+    pub fn write_data(
+        &self,
+        p: &ValveParams,
+        t: &phsv_report::data::DataTable,
+        figure: &Path,
+    ) -> Result<serde_json::Value> {
+        let (csv, h5) = t
+            .clone()
+            .made_by(&self.source_name(), p)
+            .write_beside(figure)?;
+        Ok(serde_json::json!({"csv": csv, "hdf5": h5}))
+    }
+
+    /// The parameter set and force model, for a figure's title: `mark1, linear flow
+    /// force`.
+    pub fn made_by(&self, p: &ValveParams) -> String {
+        phsv_report::figures::made_by(&self.source_name(), p)
+    }
+
     /// Whether progress bars should be drawn.
     pub fn progress(&self) -> bool {
         !self.quiet && !self.json
@@ -116,13 +138,6 @@ pub fn check_output_file(
 
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(phsv_io::atomic::write(path, bytes)?)
-}
-
-/// Write a figure's data beside it (`NAME.csv`, `NAME.h5`); returns the JSON of both
-/// paths.
-pub fn write_data(t: &phsv_report::data::DataTable, figure: &Path) -> Result<serde_json::Value> {
-    let (csv, h5) = t.write_beside(figure)?;
-    Ok(serde_json::json!({"csv": csv, "hdf5": h5}))
 }
 
 /// The valve model of a parameter set, flow-force table included.

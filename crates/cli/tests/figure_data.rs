@@ -61,6 +61,32 @@ fn figure_commands_write_csv_and_hdf5_beside_the_svg() {
         let rows = text.lines().count() - 1;
         assert!(rows >= 6, "{args:?}: {rows} rows");
         let r = phsv_io::h5::Reader::open(&h5).unwrap();
+        // Issue 32 item 4: the data file names what made it and stores the resolved
+        // parameters; the figure's title names the parameter set and force model.
+        assert_eq!(
+            r.root_attr("parameter_set").as_deref(),
+            Some("mark1 (default)"),
+            "{args:?}"
+        );
+        let force = r.root_attr("flow_force_model").unwrap_or_default();
+        assert!(
+            force.starts_with("linear (10.5 N/m per bar"),
+            "{args:?}: {force}"
+        );
+        let toml = r.root_attr("parameters_toml").unwrap_or_default();
+        let back: phsv_params::ValveParams = toml::from_str(&toml).unwrap();
+        assert_eq!(
+            back,
+            phsv_params::load(&phsv_params::Source::Default, &[]).unwrap()
+        );
+
+        if ["step", "loop", "bode", "linear"].contains(stem) {
+            let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+            assert!(
+                svg.contains("mark1 (default), linear flow force"),
+                "{args:?}"
+            );
+        }
         let cols = r.datasets("data").unwrap();
         for name in header.iter().filter(|h| **h != "name") {
             assert!(

@@ -29,6 +29,10 @@ pub struct DataTable {
     pub columns: Vec<Column>,
     /// A first column of row names, if any: `(name, values)`.
     pub labels: Option<(String, Vec<String>)>,
+    /// Where the numbers come from: `(attribute, text)` pairs written as root
+    /// attributes of the HDF5 file (the parameter set, its force model, the resolved
+    /// parameters as TOML).
+    pub provenance: Vec<(String, String)>,
 }
 
 impl DataTable {
@@ -38,7 +42,23 @@ impl DataTable {
             title: title.into(),
             columns: vec![],
             labels: None,
+            provenance: vec![],
         }
+    }
+
+    /// The parameter set that made the numbers: its name (`parameter_set`), its
+    /// flow-force model (`flow_force_model`: linear, or table with its file) and every
+    /// resolved parameter (`parameters_toml`), as root attributes of the HDF5 file.
+    pub fn made_by(mut self, name: &str, p: &phsv_params::ValveParams) -> Self {
+        self.provenance = vec![
+            ("parameter_set".into(), name.into()),
+            ("flow_force_model".into(), force_model(p)),
+            (
+                "parameters_toml".into(),
+                toml::to_string(p).unwrap_or_else(|e| format!("(not written: {e})")),
+            ),
+        ];
+        self
     }
 
     /// Add a column.
@@ -130,6 +150,9 @@ impl DataTable {
         self.check()?;
         let mut w = phsv_io::h5::Writer::new();
         w.attr("", "content", &self.title);
+        for (k, v) in &self.provenance {
+            w.attr("", k, v);
+        }
         w.attr("data", "kind", "table");
         let mut names: Vec<&str> = self.columns.iter().map(|c| c.name.as_str()).collect();
         if let Some((name, labels)) = &self.labels {
@@ -150,6 +173,20 @@ impl DataTable {
         phsv_io::atomic::write(&csv, self.csv()?.as_bytes())?;
         phsv_io::atomic::write(&h5, &self.h5()?)?;
         Ok((csv, h5))
+    }
+}
+
+/// The flow-force model in words: `linear (10.5 N/m per bar)` or `table FILE`.
+pub fn force_model(p: &phsv_params::ValveParams) -> String {
+    match p.flow_force.model {
+        phsv_params::FlowForceModel::Linear => format!(
+            "linear ({} N/m per bar, Eq 62)",
+            phsv_params::display::Num(p.flow_force.stiffness_per_bar)
+        ),
+        phsv_params::FlowForceModel::Table => format!(
+            "table {}",
+            p.flow_force.table.as_deref().unwrap_or("(unnamed)")
+        ),
     }
 }
 

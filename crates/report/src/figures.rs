@@ -67,11 +67,29 @@ fn envelope(x: &[f64], y: &[f64], sx: f64, sy: f64) -> Vec<(f64, f64)> {
     out
 }
 
-/// Step response: spool and deflector displacement over time (Fig 3.20).
-pub fn step(s: &StepResponse) -> Result<String> {
+/// What made a figure, for its title: the parameter set's name and its flow-force
+/// model (`mark1, linear flow force`; `mine.toml, flow-force table map.h5`).
+pub fn made_by(name: &str, p: &phsv_params::ValveParams) -> String {
+    let force = match p.flow_force.model {
+        phsv_params::FlowForceModel::Linear => "linear flow force".to_string(),
+        phsv_params::FlowForceModel::Table => format!(
+            "flow-force table {}",
+            p.flow_force
+                .table
+                .as_deref()
+                .and_then(|t| std::path::Path::new(t).file_name())
+                .map_or_else(|| "?".into(), |f| f.to_string_lossy().into_owned())
+        ),
+    };
+    format!("{name}, {force}")
+}
+
+/// Step response: spool and deflector displacement over time (Fig 3.20); `made_by`
+/// ([`made_by`]) closes the title.
+pub fn step(s: &StepResponse, made_by: &str) -> Result<String> {
     plot::line_chart(
         &axes(
-            format!("Step response, {} V", s.amplitude),
+            format!("Step response, {} V ({made_by})", s.amplitude),
             "t (ms)",
             "displacement (mm)",
             false,
@@ -83,12 +101,13 @@ pub fn step(s: &StepResponse) -> Result<String> {
     )
 }
 
-/// Hysteresis loop: spool displacement against demand (Fig 3.21).
-pub fn hysteresis_loop(l: &HysteresisLoop) -> Result<String> {
+/// Hysteresis loop: spool displacement against demand (Fig 3.21); `made_by`
+/// ([`made_by`]) closes the title.
+pub fn hysteresis_loop(l: &HysteresisLoop, made_by: &str) -> Result<String> {
     plot::line_chart(
         &axes(
             format!(
-                "Spool displacement vs demand, {} Hz (hysteresis ±{:.2} %)",
+                "x_s vs demand, {} Hz, hysteresis ±{:.2} % ({made_by})",
                 l.frequency_hz, l.hysteresis_percent
             ),
             "demand (V)",
@@ -282,10 +301,23 @@ pub fn fitted_loop(
 
 /// `phsv simulate`: displacements and control-port pressures over time (long records
 /// drawn by their [`envelope`]).
-pub fn simulation(t: &[f64], x_s: &[f64], x_d: &[f64], p_a: &[f64], p_b: &[f64]) -> Result<String> {
+#[allow(clippy::too_many_arguments)]
+pub fn simulation(
+    t: &[f64],
+    x_s: &[f64],
+    x_d: &[f64],
+    p_a: &[f64],
+    p_b: &[f64],
+    made_by: &str,
+) -> Result<String> {
     plot::stacked(&[
         (
-            axes("Spool and deflector displacement", "t (s)", "mm", false),
+            axes(
+                format!("Spool and deflector displacement ({made_by})"),
+                "t (s)",
+                "mm",
+                false,
+            ),
             vec![
                 Series::line("x_s", envelope(t, x_s, 1.0, 1e3)),
                 Series::line("x_d", envelope(t, x_d, 1.0, 1e3)),

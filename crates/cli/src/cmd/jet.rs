@@ -2,7 +2,7 @@
 //! `phsv jet convert IN OUT` (CSV <-> HDF5); `phsv jet generate OUT` (the synthetic
 //! example table).
 
-use crate::common::{Common, check_output_file, print_json, write_atomic, write_data};
+use crate::common::{Common, check_output_file, print_json, write_atomic};
 use anyhow::Result;
 use phsv_jet::{JetTable, io, recovery};
 use phsv_params::BAR;
@@ -92,7 +92,9 @@ pub fn run(a: &Args) -> Result<()> {
     let svg = figures::jet(&v)?;
     let path = a.common.out.join("jet.svg");
     write_atomic(&path, svg.as_bytes())?;
-    let data = write_data(&phsv_report::jet::data(&v), &path)?;
+    let data = a
+        .common
+        .write_data(&p, &phsv_report::jet::data(&v), &path)?;
     if a.common.json {
         return print_json(&json!({
             "data": data,

@@ -1,7 +1,7 @@
 //! `phsv linear`: the linearised model (poles, zeros, transfer function, Eq 130-131), the
 //! reduced model (Eq 137), and the three fidelity levels on one Bode plot.
 
-use crate::common::{Common, model, print_json, write_atomic, write_data};
+use crate::common::{Common, model, print_json, write_atomic};
 use anyhow::Result;
 use phsv_report::figures::{BodeOptions, BodeTrace};
 use phsv_report::html::factored;
@@ -91,7 +91,12 @@ pub fn run(a: &Args) -> Result<()> {
     let path = a.common.out.join("linear.svg");
     write_atomic(
         &path,
-        figures::bode("Three fidelity levels", &curves, &o)?.as_bytes(),
+        figures::bode(
+            &format!("Three fidelity levels ({})", a.common.made_by(&p)),
+            &curves,
+            &o,
+        )?
+        .as_bytes(),
     )?;
     let table: Vec<_> = curves
         .iter()
@@ -109,7 +114,8 @@ pub fn run(a: &Args) -> Result<()> {
             )
         })
         .collect();
-    let data = write_data(
+    let data = a.common.write_data(
+        &p,
         &phsv_report::data::bode(
             "three fidelity levels (amplitude_v 0: the small-signal linear and reduced models)",
             &table,

@@ -1,7 +1,7 @@
 //! `phsv optimize`: the design of largest bandwidth at a required stroke, and the Pareto
 //! front of bandwidth against stroke (argmin: particle swarm, then Nelder–Mead).
 
-use crate::common::{Common, model, print_json, progress_bar, write_atomic, write_data};
+use crate::common::{Common, model, print_json, progress_bar, write_atomic};
 use anyhow::{Result, bail};
 use phsv_params::BAR;
 use phsv_params::thesis::DESIGN_POINTS;
@@ -118,7 +118,8 @@ pub fn run(a: &Args) -> Result<()> {
         .zip(&thesis)
         .map(|(t, (s, b))| (t.length_ratio, t.stiffness_ratio, t.guide_ratio, *s, *b))
         .collect();
-    let data = write_data(
+    let data = a.common.write_data(
+        &p,
         &phsv_report::data::pareto(&[
             &front.iter().map(|o| row(&o.design)).collect::<Vec<_>>(),
             &thesis_rows,

@@ -1,7 +1,7 @@
 //! `phsv stiffness`: the Table 3-2 comparison — analytic constants, the finite-element
 //! cross-check with its mesh-convergence study, and the thesis's FEA column.
 
-use crate::common::{Common, print_json, write_atomic, write_data};
+use crate::common::{Common, print_json, write_atomic};
 use anyhow::Result;
 use phsv_beam::compare::StiffnessComparison;
 use phsv_report::html::percent;
@@ -22,7 +22,9 @@ pub fn run(a: &Args) -> Result<()> {
     let svg = figures::stiffness(&s)?;
     let path = a.common.out.join("stiffness.svg");
     write_atomic(&path, svg.as_bytes())?;
-    let data = write_data(&phsv_report::data::stiffness(&s), &path)?;
+    let data = a
+        .common
+        .write_data(&p, &phsv_report::data::stiffness(&s), &path)?;
     if a.common.json {
         let mut v = report_json::stiffness(&s);
         v["figure"] = json!(path.display().to_string());

@@ -1,6 +1,6 @@
 //! `phsv simulate`, `phsv step`, `phsv bode`, `phsv loop`: the nonlinear valve model.
 
-use crate::common::{Common, model, print_json, progress_bar, warn, write_atomic, write_data};
+use crate::common::{Common, model, print_json, progress_bar, warn, write_atomic};
 use anyhow::{Context, Result, bail};
 use phsv_params::BAR;
 use phsv_report::{figures, figures_bode, json as report_json};
@@ -109,7 +109,15 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     };
     let svg = || {
         let (xs, xd) = (state(idx::XS), state(idx::XD));
-        Ok(figures::simulation(&tr.t, xs, xd, state(idx::PA), state(idx::PB))?.into_bytes())
+        Ok(figures::simulation(
+            &tr.t,
+            xs,
+            xd,
+            state(idx::PA),
+            state(idx::PB),
+            &a.common.made_by(&p),
+        )?
+        .into_bytes())
     };
     phsv_io::atomic::write_each::<anyhow::Error>(&[
         (&csv_path, &csv),
@@ -164,8 +172,10 @@ pub fn run_step(a: &StepArgs) -> Result<()> {
     let s = response::step(&m, a.amplitude, a.duration)?;
     let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let path = a.common.out.join("step.svg");
-    write_atomic(&path, figures::step(&s)?.as_bytes())?;
-    let data = write_data(&phsv_report::data::step(&s), &path)?;
+    write_atomic(&path, figures::step(&s, &a.common.made_by(&p))?.as_bytes())?;
+    let data = a
+        .common
+        .write_data(&p, &phsv_report::data::step(&s), &path)?;
     if a.common.json {
         return print_json(&json!({
             "amplitude": s.amplitude,
@@ -300,7 +310,16 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
     let path = a.common.out.join("bode.svg");
     write_atomic(
         &path,
-        figures::bode(&format!("Nonlinear valve, {} V", a.amplitude), &traces, &o)?.as_bytes(),
+        figures::bode(
+            &format!(
+                "Nonlinear valve, {} V ({})",
+                a.amplitude,
+                a.common.made_by(&p)
+            ),
+            &traces,
+            &o,
+        )?
+        .as_bytes(),
     )?;
     let table: Vec<_> = traces
         .iter()
@@ -314,7 +333,8 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
             )
         })
         .collect();
-    let data = write_data(
+    let data = a.common.write_data(
+        &p,
         &phsv_report::data::bode(
             &format!("nonlinear frequency responses, {} V", a.amplitude),
             &table,
@@ -394,8 +414,13 @@ pub fn run_loop(a: &LoopArgs) -> Result<()> {
     let l = response::hysteresis_loop(&m, a.amplitude, a.frequency)?;
     let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let path = a.common.out.join("loop.svg");
-    write_atomic(&path, figures::hysteresis_loop(&l)?.as_bytes())?;
-    let data = write_data(&phsv_report::data::hysteresis_loop(&l), &path)?;
+    write_atomic(
+        &path,
+        figures::hysteresis_loop(&l, &a.common.made_by(&p))?.as_bytes(),
+    )?;
+    let data = a
+        .common
+        .write_data(&p, &phsv_report::data::hysteresis_loop(&l), &path)?;
     if a.common.json {
         return print_json(&json!({
             "amplitude": l.amplitude,

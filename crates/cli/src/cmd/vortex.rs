@@ -1,7 +1,7 @@
 //! `phsv vortex compare | characteristic | calibrate`: the lumped vortex valves of
 //! Appendix A.
 
-use crate::common::{Common, print_json, write_atomic, write_data};
+use crate::common::{Common, print_json, write_atomic};
 use anyhow::Result;
 use phsv_params::BAR;
 use phsv_report::data::vortex as vortex_data;
@@ -118,7 +118,8 @@ pub fn run(a: &Args) -> Result<()> {
             let svg = figures::vortex_compare(&c.characteristic, &r.characteristic, &study)?;
             let path = common.out.join("vortex-compare.svg");
             write_atomic(&path, svg.as_bytes())?;
-            let data = write_data(
+            let data = common.write_data(
+                &p,
                 &vortex_data::compare(&c.characteristic, &r.characteristic, &study),
                 &path,
             )?;
@@ -160,7 +161,8 @@ pub fn run(a: &Args) -> Result<()> {
                 &path,
                 figures::vortex_characteristic(name, rotary_concept, &s.characteristic)?.as_bytes(),
             )?;
-            let data = write_data(
+            let data = common.write_data(
+                &p,
                 &vortex_data::characteristic(rotary_concept, &s.characteristic),
                 &path,
             )?;
@@ -212,7 +214,8 @@ pub fn run(a: &Args) -> Result<()> {
                 )?
                 .as_bytes(),
             )?;
-            let data = write_data(
+            let data = common.write_data(
+                &p,
                 &vortex_data::characteristic(false, &s.characteristic),
                 &path,
             )?;

@@ -172,9 +172,13 @@ fn nonlinear(h: &mut Html, s: &Study) -> Result<(), ReportError> {
         stp.steady_state * 1e3, stp.time_constant * 1e3, stp.delay * 1e3, stp.overshoot_percent, lp.stroke * 1e3, lp.hysteresis_percent,
         if s.params.hysteresis.model == phsv_params::HysteresisModel::None { "no Bouc-Wen parameters: the loop width is the dynamic lag only; Table 3-5 is empty, fit them with phsv fit" } else { "Bouc-Wen" }
     ));
-    h.figure(&figures::step(stp)?, "Step response to 30 V (Fig 3.20).");
+    let by = figures::made_by(&s.source, &s.params);
     h.figure(
-        &figures::hysteresis_loop(lp)?,
+        &figures::step(stp, &by)?,
+        "Step response to 30 V (Fig 3.20).",
+    );
+    h.figure(
+        &figures::hysteresis_loop(lp, &by)?,
         "Spool displacement against demand at 0.5 Hz (Fig 3.21).",
     );
     Ok(())
@@ -227,7 +231,14 @@ fn bode(h: &mut Html, s: &Study) -> Result<(), ReportError> {
         let mut o = o.clone();
         o.measured = measured(s, v);
         h.figure(
-            &figures::bode(&format!("Nonlinear valve, {v} V"), &traces, &o)?,
+            &figures::bode(
+                &format!(
+                    "Nonlinear valve, {v} V ({})",
+                    figures::made_by(&s.source, &s.params)
+                ),
+                &traces,
+                &o,
+            )?,
             caption,
         );
     }
@@ -349,7 +360,14 @@ fn linear(h: &mut Html, s: &Study) -> Result<(), ReportError> {
         })
         .collect();
     h.figure(
-        &figures::bode("Three fidelity levels", &three, &o)?,
+        &figures::bode(
+            &format!(
+                "Three fidelity levels ({})",
+                figures::made_by(&s.source, &s.params)
+            ),
+            &three,
+            &o,
+        )?,
         "Nonlinear (3 V), linearised and reduced models on one Bode plot (Figs 3.22, 3.23), amplitude ratio re 1 Hz and phase lag without the amplifier delay; measured −3 dB frequencies at 3 V where the prototypes have them.",
     );
     Ok(())
