@@ -13,7 +13,12 @@ The valve
     :func:`stiffness` (Table 3-2, Eqs 32-59), :func:`simulate` (the nonlinear model,
     Eqs 60-77), :func:`step` (Fig 3.20), :func:`bode` (Fig 3.18; the numbers of
     ``phsv bode --json``), :func:`linear` (Eqs 78-141; a python-control ``StateSpace``
-    when that package is installed).
+    when that package is installed), :func:`loop` (Fig 3.21).
+
+The test bench
+    :func:`datasheet` (the virtual ISO 10770-1 bench of ``phsv datasheet``),
+    :func:`calibrate` (``phsv calibrate``: the model fitted to a prototype's
+    measurements file within physical ranges, the rest predicted).
 
 Fitting
     :func:`fit` — the models of ``phsv fit`` (the thesis's Bouc-Wen, Eqs 64-65,
@@ -43,8 +48,11 @@ from ._phsv import (
     SolverError,
     __version__,
     bode,
+    calibrate,
+    datasheet,
     fit,
     fit_models,
+    loop,
     presets,
     step,
     stiffness,
@@ -61,9 +69,12 @@ __all__ = [
     "SolverError",
     "__version__",
     "bode",
+    "calibrate",
+    "datasheet",
     "fit",
     "fit_models",
     "linear",
+    "loop",
     "presets",
     "read_grid",
     "simulate",

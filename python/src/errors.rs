@@ -5,6 +5,7 @@
 //! while computing `RuntimeError`.
 
 use phsv_beam::BeamError;
+use phsv_calibrate::CalibrateError;
 use phsv_fit::FitError;
 use phsv_io::IoError;
 use phsv_jet::JetError;
@@ -45,6 +46,8 @@ pub enum Error {
     Io(IoError),
     /// Tolerance studies.
     Tolerance(ToleranceError),
+    /// Calibration to a prototype's measurements.
+    Calibrate(CalibrateError),
     /// A bad argument found by the bindings themselves.
     Value(String),
     /// Already a Python exception.
@@ -70,6 +73,7 @@ from!(
     Report(ReportError),
     Io(IoError),
     Tolerance(ToleranceError),
+    Calibrate(CalibrateError),
     Py(PyErr)
 );
 
@@ -181,9 +185,25 @@ fn report(e: &ReportError) -> PyErr {
     }
 }
 
+fn calibrate(e: &CalibrateError) -> PyErr {
+    match e {
+        CalibrateError::Io { cause, .. } if cause.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(e.to_string())
+        }
+        CalibrateError::Io { .. } => PyOSError::new_err(e.to_string()),
+        CalibrateError::Output(i) => io(i),
+        CalibrateError::Params(p) => params(p),
+        CalibrateError::Model { .. } | CalibrateError::Solver { .. } => {
+            PyRuntimeError::new_err(e.to_string())
+        }
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
 impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e {
+            Error::Calibrate(e) => calibrate(&e),
             Error::Params(e) => params(&e),
             Error::Valve(e) => valve(&e),
             Error::Beam(e) => beam(&e),

@@ -17,6 +17,7 @@
 //! `phsv.SolverError` (a `RuntimeError`).
 #![deny(clippy::float_cmp)]
 
+mod bench;
 mod convert;
 mod errors;
 mod fit;
@@ -42,6 +43,9 @@ fn _phsv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(valve::step, m)?)?;
     m.add_function(wrap_pyfunction!(valve::bode, m)?)?;
     m.add_function(wrap_pyfunction!(valve::linear, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::hysteresis_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::datasheet, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit_models, m)?)?;
     m.add_function(wrap_pyfunction!(grid::tradeoff_grid, m)?)?;

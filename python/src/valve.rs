@@ -194,14 +194,17 @@ fn simulate_impl<'py>(
 ///
 /// Returns ``t`` [s], ``x_s`` and ``x_d`` [m] arrays and the scalars ``steady_state``
 /// (mean of the last 5 %) [m], ``time_constant`` (to 63.2 % after the amplifier delay)
-/// [s], ``overshoot_percent``, ``delay`` [s] and ``amplitude`` [V].
+/// [s], ``overshoot_percent``, ``delay`` [s], ``rise`` [s] and ``amplitude`` [V].
+/// ``rise`` is the demand's raised-cosine ramp (default 0.1 ms, the amplifier's slew, as
+/// ``phsv step --rise``; 0 is a true step).
 #[pyfunction]
-#[pyo3(signature = (p = None, amplitude = 30.0, duration = 0.05))]
+#[pyo3(signature = (p = None, amplitude = 30.0, duration = 0.05, rise = response::STEP_RISE))]
 pub fn step<'py>(
     py: Python<'py>,
     p: Option<&Bound<'py, PyAny>>,
     amplitude: f64,
     duration: f64,
+    rise: f64,
 ) -> Result<Bound<'py, PyDict>> {
     let p = params::extract(p)?;
     if !(duration.is_finite() && duration > 0.0 && duration <= MAX_STEP_DURATION) {
@@ -209,10 +212,18 @@ pub fn step<'py>(
             "duration = {duration} s: must be > 0 and at most {MAX_STEP_DURATION} s"
         )));
     }
-    let s = py.detach(|| -> Result<_> { Ok(response::step(&model(&p)?, amplitude, duration)?) })?;
+    let s = py.detach(|| -> Result<_> {
+        Ok(response::step_with_rise(
+            &model(&p)?,
+            amplitude,
+            duration,
+            rise,
+        )?)
+    })?;
     let d = PyDict::new(py);
     d.set_item("amplitude", s.amplitude)?;
     d.set_item("steady_state", s.steady_state)?;
+    d.set_item("rise", s.rise)?;
     d.set_item("time_constant", s.time_constant)?;
     d.set_item("overshoot_percent", s.overshoot_percent)?;
     d.set_item("delay", s.delay)?;

@@ -135,8 +135,16 @@ def test_step_contract_and_cli(cli):
     j = cli("step", "--amplitude", 30, "--json")
     for k in ["steady_state", "time_constant", "overshoot_percent", "delay", "amplitude"]:
         assert s[k] == j[k], k
+    assert s["rise"] == j["rise_s"] == 1e-4
+    # The ramp is a documented, settable parameter (issue 32 item 4): a true step.
+    s0 = phsv.step(phsv.Params(), amplitude=30.0, rise=0.0)
+    j0 = cli("step", "--amplitude", 30, "--rise", 0, "--json")
+    assert s0["time_constant"] == j0["time_constant"] and j0["rise_s"] == 0.0
+    assert s0["time_constant"] < s["time_constant"]
     with pytest.raises(ValueError, match="duration"):
         phsv.step(None, duration=1e6)
+    with pytest.raises(ValueError, match="step rise -1 s"):
+        phsv.step(None, rise=-1.0)
 
 
 def test_bode_contract_is_phsv_bode_json(cli):

@@ -83,11 +83,12 @@ fn rows(d: &Datasheet) -> Vec<Vec<String>> {
             format!("{} mm", f(d.port_width * 1e3, 4)),
         ],
         vec![
-            "rated flow (at P_s - P_r)".into(),
+            "no-load flow at rated signal, at the test's P_s - P_r".into(),
             format!("{} l/min", f(fl.rated_flow * LPM, 4)),
         ],
         vec![
-            "rated flow at the rated valve drop".into(),
+            "rated flow (ISO 10770-1: at the rated valve drop second_stage.rated_pressure_drop)"
+                .into(),
             format!("{} l/min", f(fl.rated_flow_at_rated_drop * LPM, 4)),
         ],
         vec![
@@ -108,7 +109,7 @@ fn rows(d: &Datasheet) -> Vec<Vec<String>> {
             format!("{} %", f(fl.symmetry_percent, 4)),
         ],
         vec![
-            "hysteresis".into(),
+            "hysteresis, quasi-static (ISO 10770-1: signal difference at equal flow)".into(),
             format!(
                 "{} % of rated signal ({} s cycle)",
                 f(fl.hysteresis_percent, 3),

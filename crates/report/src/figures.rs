@@ -107,7 +107,7 @@ pub fn hysteresis_loop(l: &HysteresisLoop, made_by: &str) -> Result<String> {
     plot::line_chart(
         &axes(
             format!(
-                "x_s vs demand, {} Hz, hysteresis ±{:.2} % ({made_by})",
+                "x_s vs demand, {} Hz, loop half-width ±{:.2} % of stroke ({made_by})",
                 l.frequency_hz, l.hysteresis_percent
             ),
             "demand (V)",

@@ -476,7 +476,13 @@ impl Measurements {
         // Bounded like every data file (phsv_io::MAX_FILE_BYTES), then UTF-8.
         let bytes = phsv_io::read_bounded(path).map_err(|e| CalibrateError::Io {
             path: path.to_path_buf(),
-            cause: std::io::Error::other(e.to_string()),
+            // The kind kept (a missing file stays NotFound for the callers).
+            cause: match &e {
+                phsv_io::IoError::File { cause, .. } => {
+                    std::io::Error::new(cause.kind(), e.to_string())
+                }
+                _ => std::io::Error::other(e.to_string()),
+            },
         })?;
         let text = String::from_utf8(bytes).map_err(|e| CalibrateError::Io {
             path: path.to_path_buf(),

@@ -163,13 +163,17 @@ pub struct StepArgs {
     /// Simulated time, s (or `50ms`).
     #[arg(long, default_value_t = 0.05, value_parser = crate::common::seconds)]
     pub duration: f64,
+    /// The demand's raised-cosine ramp, s (or `0.1ms`): the amplifier's slew. 0 is a
+    /// true step.
+    #[arg(long, default_value_t = response::STEP_RISE, value_parser = crate::common::seconds)]
+    pub rise: f64,
 }
 
 /// Run `phsv step`.
 pub fn run_step(a: &StepArgs) -> Result<()> {
     let p = a.common.params()?;
     let m = model(&p)?;
-    let s = response::step(&m, a.amplitude, a.duration)?;
+    let s = response::step_with_rise(&m, a.amplitude, a.duration, a.rise)?;
     let warnings = warn(phsv_valve::warnings::drive(&m, a.amplitude));
     let path = a.common.out.join("step.svg");
     write_atomic(&path, figures::step(&s, &a.common.made_by(&p))?.as_bytes())?;
@@ -184,14 +188,16 @@ pub fn run_step(a: &StepArgs) -> Result<()> {
             "overshoot_percent": s.overshoot_percent,
             "delay": s.delay,
             "delay_s": s.delay,
+            "rise_s": s.rise,
             "figure": path,
             "data": data,
             "warnings": warnings,
         }));
     }
     println!(
-        "step {} V: steady state {:.4} mm, time constant {:.3} ms (after the {} ms delay), overshoot {:.2} %",
+        "step {} V ({} ms ramp): steady state {:.4} mm, time constant {:.3} ms (after the {} ms delay), overshoot {:.2} %",
         a.amplitude,
+        s.rise * 1e3,
         s.steady_state * 1e3,
         s.time_constant * 1e3,
         s.delay * 1e3,
@@ -434,7 +440,7 @@ pub fn run_loop(a: &LoopArgs) -> Result<()> {
         }));
     }
     println!(
-        "loop at {} V, {} Hz: stroke {:.4} mm peak to peak, hysteresis ±{:.2} % (model: {:?})",
+        "loop at {} V, {} Hz: stroke {:.4} mm peak to peak, loop half-width ±{:.2} % of the stroke (hysteresis model: {:?})",
         a.amplitude,
         a.frequency,
         l.stroke * 1e3,

@@ -168,7 +168,7 @@ fn nonlinear(h: &mut Html, s: &Study) -> Result<(), ReportError> {
     let (stp, lp) = (&s.step, &s.hysteresis_loop);
     h.section("nonlinear", "Nonlinear model: step and hysteresis loop");
     h.p(&format!(
-        "30 V step: steady spool displacement {:.4} mm, 63 % time {:.2} ms after the {:.1} ms amplifier delay, overshoot {:.2} %. Loop at 30 V, 0.5 Hz: stroke {:.4} mm peak to peak, hysteresis ±{:.2} % ({}).",
+        "30 V step: steady spool displacement {:.4} mm, 63 % time {:.2} ms after the {:.1} ms amplifier delay, overshoot {:.2} %. Loop at 30 V, 0.5 Hz: stroke {:.4} mm peak to peak, loop half-width ±{:.2} % of the stroke (the thesis's measure at 0.5 Hz; the datasheet's quasi-static hysteresis is in % of rated signal over a 100 s cycle) ({}).",
         stp.steady_state * 1e3, stp.time_constant * 1e3, stp.delay * 1e3, stp.overshoot_percent, lp.stroke * 1e3, lp.hysteresis_percent,
         if s.params.hysteresis.model == phsv_params::HysteresisModel::None { "no Bouc-Wen parameters: the loop width is the dynamic lag only; Table 3-5 is empty, fit them with phsv fit" } else { "Bouc-Wen" }
     ));

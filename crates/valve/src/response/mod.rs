@@ -28,7 +28,7 @@ pub use bode::{BodeCurve, Method, bode_curve, sweep_frequencies};
 pub use chirp::{ChirpConfig, SpectralPoint, chirp, welch_h1};
 pub use hysteresis::{HysteresisLoop, hysteresis_loop};
 pub use sine::{SteppedSine, harmonic_fit, stepped_sine, stepped_sine_with_stats};
-pub use step::{STEP_RISE, StepResponse, step};
+pub use step::{STEP_RISE, StepResponse, step, step_with_rise};
 
 use serde::Serialize;
 use std::f64::consts::PI;

@@ -20,6 +20,8 @@ pub struct StepResponse {
     pub overshoot_percent: f64,
     /// Amplifier delay, s.
     pub delay: f64,
+    /// The demand's raised-cosine ramp, s (0: a true step).
+    pub rise: f64,
     /// Sample times, s.
     pub t: Vec<f64>,
     /// Spool displacement from rest, m.
@@ -44,7 +46,23 @@ pub const MAX_STEP_DURATION: f64 = 100.0;
 /// solver's tolerance, and one that has not settled by the end of the record (the time
 /// constant would be meaningless).
 pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepResponse, ValveError> {
+    step_with_rise(model, amplitude, duration, STEP_RISE)
+}
+
+/// [`step`] with the demand's raised-cosine ramp `rise` s (0: a true step; at most
+/// a tenth of the record).
+pub fn step_with_rise(
+    model: &ValveModel,
+    amplitude: f64,
+    duration: f64,
+    rise: f64,
+) -> Result<StepResponse, ValveError> {
     let bad = |message: String| Err(ValveError::BadInput { message });
+    if !(rise.is_finite() && rise >= 0.0 && rise <= 0.1 * duration.abs()) {
+        return bad(format!(
+            "step rise {rise} s: must be >= 0 (0: a true step) and at most a tenth of the {duration} s record"
+        ));
+    }
     if !(amplitude.is_finite() && amplitude != 0.0) {
         return bad(format!(
             "step amplitude {amplitude} V: must be finite and non-zero (nothing moves at 0 V)"
@@ -57,16 +75,13 @@ pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepRes
             "step duration {duration} s: must be in (0, {MAX_STEP_DURATION}] s ({STEP_RATE} samples per second are kept)"
         ));
     }
-    if duration <= 2.0 * (delay + STEP_RISE) {
+    if duration <= 2.0 * (delay + rise) {
         return bad(format!(
-            "step duration {duration} s: the demand reaches the valve only after the {delay} s amplifier delay (drive.delay) and its {STEP_RISE} s rise; the record must be much longer (e.g. {} s)",
-            10.0 * (delay + STEP_RISE) + 0.03
+            "step duration {duration} s: the demand reaches the valve only after the {delay} s amplifier delay (drive.delay) and its {rise} s rise; the record must be much longer (e.g. {} s)",
+            10.0 * (delay + rise) + 0.03
         ));
     }
-    let input = Input::Step {
-        amplitude,
-        rise: STEP_RISE,
-    };
+    let input = Input::Step { amplitude, rise };
     let tr = simulate(model, &input, &SimOptions::uniform(duration, STEP_RATE)?)?;
     // Displacements from the rest state (the null of Eq 83 for an aligned assembly).
     let rest = model.null_state();
@@ -132,6 +147,7 @@ pub fn step(model: &ValveModel, amplitude: f64, duration: f64) -> Result<StepRes
         time_constant: t63 - delay,
         overshoot_percent: (100.0 * (peak - steady) / steady).max(0.0),
         delay,
+        rise,
         t: tr.t,
         x_s: xs,
         x_d: xd,
