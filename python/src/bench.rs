@@ -154,3 +154,46 @@ pub fn calibrate<'py>(
     v["calibrated_toml"] = toml.into();
     convert::json(py, &v)
 }
+
+/// The valve of parameter set ``p`` as an FMI 2.0 Co-Simulation FMU (``phsv fmu``),
+/// written to ``path`` (``*.fmu``) around the FMU's shared library ``library``
+/// (``libphsv_fmu.so``, built by ``cargo build --release -p phsv-fmu``; default: the
+/// ``PHSV_FMU_LIBRARY`` environment variable). ``source`` names the parameter set in
+/// the model description. Returns ``file``, ``guid``, ``fmi_version``, ``kind``,
+/// ``platform``, ``parameters`` and ``bytes``, as ``phsv fmu --json``.
+#[pyfunction]
+#[pyo3(signature = (path, p = None, *, library = None, source = "python"))]
+pub fn fmu<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    p: Option<&Bound<'py, PyAny>>,
+    library: Option<PathBuf>,
+    source: &str,
+) -> Result<Bound<'py, PyDict>> {
+    let p = params::extract(p)?;
+    if path.extension().and_then(|e| e.to_str()) != Some("fmu") {
+        return Err(value(format!(
+            "path = {}: the file name must end in .fmu",
+            path.display()
+        )));
+    }
+    let library = library
+        .or_else(|| std::env::var_os("PHSV_FMU_LIBRARY").map(PathBuf::from))
+        .ok_or_else(|| {
+            value(
+                "library: the FMU's shared library libphsv_fmu.so is needed (build it with `cargo build --release -p phsv-fmu`, then give library=PATH or set PHSV_FMU_LIBRARY)",
+            )
+        })?;
+    let bytes = phsv_io::read_bounded(&library)?;
+    let pkg = py.detach(|| phsv_fmu::package(&p, Path::new("."), &bytes, source))?;
+    phsv_io::atomic::write(&path, &pkg.bytes)?;
+    let d = PyDict::new(py);
+    d.set_item("file", path)?;
+    d.set_item("guid", pkg.guid)?;
+    d.set_item("fmi_version", "2.0")?;
+    d.set_item("kind", "co-simulation")?;
+    d.set_item("platform", "linux64")?;
+    d.set_item("parameters", pkg.parameters)?;
+    d.set_item("bytes", pkg.bytes.len())?;
+    Ok(d)
+}

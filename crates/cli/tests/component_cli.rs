@@ -53,6 +53,20 @@ fn datasheet_json_has_the_contract_keys_and_writes_its_files() {
     ] {
         assert!(d.path().join("ds").join(f).is_file(), "{f}");
     }
+    // The data file says what made it (issue 32 item 4).
+    let r = phsv_io::h5::Reader::open(&d.path().join("ds/datasheet.h5")).unwrap();
+    assert_eq!(
+        r.root_attr("parameter_set").as_deref(),
+        Some("mark1 (default)")
+    );
+    let toml = r.root_attr("parameters_toml").unwrap();
+    let back: phsv_params::ValveParams = toml::from_str(&toml).unwrap();
+    assert_eq!(
+        back,
+        phsv_params::load(&phsv_params::Source::Default, &[]).unwrap()
+    );
+    let html = std::fs::read_to_string(d.path().join("ds/datasheet.html")).unwrap();
+    assert!(html.contains("mark1 (default), linear flow force"));
     let v = json(
         &[
             "datasheet",

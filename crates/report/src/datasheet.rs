@@ -328,7 +328,12 @@ pub fn section(h: &mut Html, d: &Datasheet) -> Result<(), ReportError> {
 }
 
 /// Every file of `phsv datasheet`: the one-page HTML, the figures, CSV and HDF5 data.
-pub fn files(d: &Datasheet, source: &str) -> Result<Vec<(String, Vec<u8>)>, ReportError> {
+pub fn files(
+    d: &Datasheet,
+    source: &str,
+    p: &phsv_params::ValveParams,
+) -> Result<Vec<(String, Vec<u8>)>, ReportError> {
+    let by = crate::figures::made_by(source, p);
     let mut h = Html {
         body: String::new(),
         toc: vec![],
@@ -337,7 +342,7 @@ pub fn files(d: &Datasheet, source: &str) -> Result<Vec<(String, Vec<u8>)>, Repo
     section(&mut h, d)?;
     let mut out = vec![(
         "datasheet.html".to_string(),
-        h.finish(&format!("phsv datasheet: {source}")).into_bytes(),
+        h.finish(&format!("phsv datasheet: {by}")).into_bytes(),
     )];
     for (name, svg) in figures(d)? {
         out.push((name, svg.into_bytes()));
@@ -363,6 +368,14 @@ pub fn files(d: &Datasheet, source: &str) -> Result<Vec<(String, Vec<u8>)>, Repo
         .into_bytes(),
     ));
     let mut w = phsv_io::h5::Writer::new();
+    // What made the numbers: the parameter set, its force model, every parameter.
+    w.attr("", "parameter_set", source)
+        .attr("", "flow_force_model", &crate::data::force_model(p))
+        .attr(
+            "",
+            "parameters_toml",
+            &toml::to_string(p).unwrap_or_else(|e| format!("(not written: {e})")),
+        );
     w.attr(
         "",
         "content",

@@ -31,7 +31,7 @@ pub fn run(a: &Args) -> Result<()> {
     let pb = progress_bar(6, "datasheet tests", a.common.progress());
     let d = datasheet(&m, &bench, &|| pb.inc(1))?;
     pb.finish_and_clear();
-    let files = render::files(&d, &a.common.source_name())?;
+    let files = render::files(&d, &a.common.source_name(), &p)?;
     let mut paths = Vec::new();
     for (name, bytes) in &files {
         let path = a.common.out.join(name);

@@ -101,7 +101,10 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let csv = || Ok(phsv_io::csv_table::format(&names, &refs).into_bytes());
     let h5 = || {
         let mut h5 = phsv_io::h5::Writer::new();
-        h5.attr("", "source", &a.common.source_name());
+        h5.attr("", "source", &a.common.source_name())
+            .attr("", "parameter_set", &a.common.source_name())
+            .attr("", "flow_force_model", &phsv_report::data::force_model(&p))
+            .attr("", "parameters_toml", &toml::to_string(&p)?);
         for ((n, u), c) in names.iter().zip(units).zip(&cols) {
             h5.vector(&format!("timeseries/{n}"), c, u);
         }
