@@ -1,4 +1,4 @@
-"""The README's Python snippet runs as printed (from the repository root)."""
+"""The Python page's snippet (docs/python.md) runs as printed (from the repository root)."""
 
 import re
 import subprocess
@@ -6,8 +6,7 @@ import sys
 
 
 def test_readme_python_snippet_runs(repo):
-    text = (repo / "README.md").read_text()
-    section = text[text.index("## Python") :]
+    section = (repo / "docs" / "python.md").read_text()
     snippet = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     assert "phsv.Params.preset" in snippet
     r = subprocess.run([sys.executable, "-c", snippet], cwd=repo, capture_output=True, text=True, check=False)

@@ -2,7 +2,7 @@
 //!
 //! * one unit convention: every numeric key of `summary.json` either names its unit
 //!   (`_hz`, `_pa`, `_m_per_v`, …) or is one of the keys fixed by earlier releases, listed
-//!   with its unit in the README ("Units in files and JSON");
+//!   with its unit in docs/files.md ("Units in files and JSON");
 //! * `results.h5` read by the reference HDF5 library (h5py) and pandas:
 //!   `.ci/h5_interop.py` checks str attributes, units, rank-0 scalars, dimension scales,
 //!   tables as DataFrames and agreement with `summary.json`. CI installs h5py and pandas;
@@ -45,8 +45,9 @@ const SUFFIXES: &[&str] = &[
 ];
 
 fn documented() -> BTreeSet<String> {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md"))
-        .expect("README.md");
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/files.md"))
+            .expect("docs/files.md");
     let begin = readme
         .find("<!-- json-legacy-keys:begin -->")
         .expect("legacy key table");
@@ -85,7 +86,11 @@ fn every_numeric_key_of_summary_json_names_its_unit_or_is_documented() {
     )
     .unwrap();
     let doc = documented();
-    assert!(doc.len() > 40, "the README table lists {} keys", doc.len());
+    assert!(
+        doc.len() > 40,
+        "the docs/files.md table lists {} keys",
+        doc.len()
+    );
     let mut keys = Vec::new();
     walk(&s, "", "", &mut keys);
     assert!(keys.len() > 50, "{} numeric values", keys.len());

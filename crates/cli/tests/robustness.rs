@@ -1,7 +1,7 @@
 //! Regression tests of bad, absurd and hostile input: every case ends within seconds in a
 //! clear refusal (exit code 1, a message naming the option, key, file or case) or in a
 //! correct answer — never a panic, a hang, a silent NaN or a lost file. Each test names
-//! its row of the robustness table (README, "Bad input").
+//! its row of the robustness table (docs/limits.md, "Bad input").
 
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;

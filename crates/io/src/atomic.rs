@@ -1,7 +1,7 @@
 //! Writing output files so that nothing is lost: every file is written whole or not at
 //! all, new files respect the umask, and nothing but the named file is touched.
 //!
-//! [`write`] follows these rules (README, "Output files"):
+//! [`write`] follows these rules (docs/files.md, "Output files"):
 //! * a regular file (or a new name) is written to a temporary file beside it and renamed
 //!   over the name: a reader never sees half a file, a failure or a kill leaves the old
 //!   file as it was; with [`set_flush_to_disk`] (`phsv --fsync`) the temporary file is

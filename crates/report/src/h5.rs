@@ -4,7 +4,7 @@
 //! series or grid are dimension scales (`CLASS = "DIMENSION_SCALE"`) that the data name
 //! in their `dimensions` attribute (slowest axis first); a table is a group of
 //! equal-length columns (`kind = "table"`), which `pandas.DataFrame({k: g[k][()] ...})`
-//! turns into a frame. Everything is SI. The listing is in the README ("results.h5").
+//! turns into a frame. Everything is SI. The listing is in docs/files.md ("results.h5").
 
 use crate::{ReportError, Study};
 use phsv_io::h5::Writer;

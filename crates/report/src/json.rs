@@ -1,5 +1,5 @@
 //! JSON shapes: what `phsv COMMAND --json` prints and the report's `summary.json`. Values
-//! are SI; the keys scripts rely on are kept exactly (README, "JSON keys").
+//! are SI; the keys scripts rely on are kept exactly (docs/files.md, "Units in files and JSON").
 
 use crate::Study;
 use phsv_beam::compare::StiffnessComparison;

@@ -1,7 +1,7 @@
 //! Writing a report folder: `index.html`, `results.h5` and `summary.json` go into the
 //! folder (created if missing), each written whole by [`phsv_io::atomic::write`]. Nothing
 //! else in the folder is touched: a user's files and earlier outputs of other commands
-//! stay (README, "Output files").
+//! stay (docs/files.md, "Output files").
 
 use crate::{ReportError, Study, h5, html, json};
 use std::path::{Path, PathBuf};
