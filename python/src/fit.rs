@@ -183,45 +183,30 @@ pub fn fit<'py>(
         )
     })?;
     let o = &s.outcome;
-    let d = PyDict::new(py);
-    d.set_item("model", o.kind.label())?;
-    let named = |v: &[f64]| -> Result<Bound<'py, PyDict>> {
-        let m = PyDict::new(py);
-        for (n, x) in o.names.iter().zip(v) {
-            m.set_item(n, *x)?;
-        }
-        Ok(m)
-    };
-    d.set_item("parameters", named(&o.values)?)?;
-    d.set_item("standard_errors", named(&o.std)?)?;
-    let n = o.correlation.len();
-    d.set_item(
-        "correlation",
-        array2(py, n, n, o.correlation.iter().flatten().copied().collect())?,
+    let d = report(
+        py,
+        &Report {
+            model: o.kind.label(),
+            names: &o.names,
+            values: &o.values,
+            std: &o.std,
+            correlation: &o.correlation,
+            combinations: &o.combinations,
+            fit: &o.loops[0],
+            cost: o.cost,
+            iterations: o.iterations,
+            evaluations: o.evaluations,
+            steps: &s.applied.steps,
+            at_bounds: &o.at_bounds,
+            data: &s.fit[0],
+            fitted: &s.predicted[0],
+            validation: s.validation_fits.first(),
+        },
     )?;
-    d.set_item("combinations", convert::serde(py, &o.combinations)?)?;
-    let lf = &o.loops[0];
-    d.set_item("rms", lf.rms)?;
-    d.set_item("nrmse", lf.nrmse)?;
-    d.set_item("relative_rms", lf.relative_rms)?;
-    d.set_item("samples", lf.samples)?;
-    d.set_item("cost", o.cost)?;
-    d.set_item("iterations", o.iterations)?;
-    d.set_item("evaluations", o.evaluations)?;
-    d.set_item("preprocessing", s.applied.steps.clone())?;
-    d.set_item("at_bounds", o.at_bounds.clone())?;
     d.set_item("warnings", phsv_report::fit::fit_warnings(&s))?;
     d.set_item("fitted_max_input", s.max_input())?;
-    let l = &s.fit[0];
-    d.set_item("t", array1(py, l.t.clone()))?;
-    d.set_item("u", array1(py, l.input.clone()))?;
-    d.set_item("y", array1(py, l.output.clone()))?;
-    d.set_item("fitted", array1(py, s.predicted[0].clone()))?;
     if let Some(sel) = &s.selection {
         d.set_item("selection", convert::serde(py, sel)?)?;
-    }
-    if let Some(v) = s.validation_fits.first() {
-        d.set_item("validation", convert::serde(py, v)?)?;
     }
     if let Some(th) = &s.thesis {
         let h = PyDict::new(py);
@@ -259,8 +244,51 @@ fn general<'py>(
             .map(|v| fitter::evaluate(&pr.model, &r.values, std::slice::from_ref(v)).remove(0));
         Ok((r, fitted, validation))
     })?;
+    report(
+        py,
+        &Report {
+            model: "general",
+            names: &r.names,
+            values: &r.values,
+            std: &r.std,
+            correlation: &r.correlation,
+            combinations: &r.combinations,
+            fit: &r.loops[0],
+            cost: r.cost,
+            iterations: r.iterations,
+            evaluations: r.evaluations,
+            steps: &applied.steps,
+            at_bounds: &r.at_bounds,
+            data: &loop_,
+            fitted: &fitted,
+            validation: validation.as_ref(),
+        },
+    )
+}
+
+/// What every fit returns, by name.
+struct Report<'a> {
+    model: &'a str,
+    names: &'a [String],
+    values: &'a [f64],
+    std: &'a [f64],
+    correlation: &'a [Vec<f64>],
+    combinations: &'a [phsv_fit::covariance::Combination],
+    fit: &'a phsv_fit::fitter::LoopFit,
+    cost: f64,
+    iterations: u64,
+    evaluations: u64,
+    steps: &'a [String],
+    at_bounds: &'a [String],
+    data: &'a Loop,
+    fitted: &'a [f64],
+    validation: Option<&'a phsv_fit::fitter::LoopFit>,
+}
+
+/// The dict of a fit (`phsv fit --json`'s fields).
+fn report<'py>(py: Python<'py>, r: &Report<'_>) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("model", "general")?;
+    d.set_item("model", r.model)?;
     let named = |v: &[f64]| -> Result<Bound<'py, PyDict>> {
         let m = PyDict::new(py);
         for (n, x) in r.names.iter().zip(v) {
@@ -268,30 +296,29 @@ fn general<'py>(
         }
         Ok(m)
     };
-    d.set_item("parameters", named(&r.values)?)?;
-    d.set_item("standard_errors", named(&r.std)?)?;
-    let k = r.correlation.len();
+    d.set_item("parameters", named(r.values)?)?;
+    d.set_item("standard_errors", named(r.std)?)?;
+    let n = r.correlation.len();
     d.set_item(
         "correlation",
-        array2(py, k, k, r.correlation.iter().flatten().copied().collect())?,
+        array2(py, n, n, r.correlation.iter().flatten().copied().collect())?,
     )?;
     d.set_item("combinations", convert::serde(py, &r.combinations)?)?;
-    let lf = &r.loops[0];
-    d.set_item("rms", lf.rms)?;
-    d.set_item("nrmse", lf.nrmse)?;
-    d.set_item("relative_rms", lf.relative_rms)?;
-    d.set_item("samples", lf.samples)?;
+    d.set_item("rms", r.fit.rms)?;
+    d.set_item("nrmse", r.fit.nrmse)?;
+    d.set_item("relative_rms", r.fit.relative_rms)?;
+    d.set_item("samples", r.fit.samples)?;
     d.set_item("cost", r.cost)?;
     d.set_item("iterations", r.iterations)?;
     d.set_item("evaluations", r.evaluations)?;
-    d.set_item("preprocessing", applied.steps.clone())?;
-    d.set_item("at_bounds", r.at_bounds.clone())?;
-    d.set_item("t", array1(py, loop_.t.clone()))?;
-    d.set_item("u", array1(py, loop_.input.clone()))?;
-    d.set_item("y", array1(py, loop_.output.clone()))?;
-    d.set_item("fitted", array1(py, fitted))?;
-    if let Some(v) = validation {
-        d.set_item("validation", convert::serde(py, &v)?)?;
+    d.set_item("preprocessing", r.steps.to_vec())?;
+    d.set_item("at_bounds", r.at_bounds.to_vec())?;
+    d.set_item("t", array1(py, r.data.t.clone()))?;
+    d.set_item("u", array1(py, r.data.input.clone()))?;
+    d.set_item("y", array1(py, r.data.output.clone()))?;
+    d.set_item("fitted", array1(py, r.fitted.to_vec()))?;
+    if let Some(v) = r.validation {
+        d.set_item("validation", convert::serde(py, v)?)?;
     }
     Ok(d)
 }
