@@ -18,6 +18,9 @@ pub struct History {
     /// Whether leading knots the integrator can no longer reach were forgotten (then the
     /// first knot is no jump and before it the first value holds).
     forgot: bool,
+    /// The interval of the last evaluation: the integrator's times move little from one
+    /// evaluation to the next, so the search starts there.
+    hint: std::cell::Cell<usize>,
 }
 
 /// Knots forgotten at once (amortises the shift of the remaining ones).
@@ -63,9 +66,13 @@ impl History {
         }
     }
 
-    /// `(V, dV/dt)` at `s` (already shifted by the delay).
+    /// `(V, dV/dt)` at `s` (already shifted by the delay); NaN at a time that is not a
+    /// number (a failing step's, which the integrator then refuses).
     pub fn eval(&self, s: f64) -> (f64, f64) {
         let n = self.t.len();
+        if s.is_nan() {
+            return (f64::NAN, f64::NAN);
+        }
         if n == 0 {
             return (0.0, 0.0);
         }
@@ -79,7 +86,15 @@ impl History {
         if s >= self.t[n - 1] {
             return (self.v[n - 1], 0.0);
         }
-        let k = self.t.partition_point(|&a| a <= s) - 1;
+        let h = self.hint.get();
+        let k = if h + 1 < n && self.t[h] <= s && s < self.t[h + 1] {
+            h
+        } else if h + 2 < n && self.t[h + 1] <= s && s < self.t[h + 2] {
+            h + 1
+        } else {
+            self.t.partition_point(|&a| a <= s).saturating_sub(1)
+        };
+        self.hint.set(k);
         let slope = (self.v[k + 1] - self.v[k]) / (self.t[k + 1] - self.t[k]);
         (self.v[k] + slope * (s - self.t[k]), slope)
     }

@@ -3,8 +3,9 @@
 //! The shared library (`cdylib`) exports the `fmi2…` functions of FMI 2.0 for
 //! Co-Simulation ([`ffi`], typed by the standard's headers, declared in [`fmi2`]); they wrap
 //! the nonlinear valve of `phsv-valve` (thesis Eqs 60–77 with the 4-way second stage)
-//! integrated by diffsol's ESDIRK3(4) inside `fmi2DoStep`, with variable communication
-//! steps and the integrator's state carried from step to step ([`cosim`]). The
+//! integrated inside `fmi2DoStep` by the fixed-size SDIRK stepper `phsv simulate` uses
+//! (ESDIRK3(4) by default), with variable communication steps and the stepper's whole
+//! state carried from step to step ([`cosim`], `phsv_valve::simulate::Continued`). The
 //! parameters are frozen into the FMU (`resources/parameters.toml`) and listed in
 //! `modelDescription.xml` with their units ([`variables`]); [`package`] builds the
 //! archive (`phsv fmu PARAMS --out valve.fmu`).

@@ -10,6 +10,7 @@
 //! The amplifier delay is a true delay of the input: the model sees `V(t - tau)`. The
 //! solver is stopped at the (delayed) kinks of the input instead of stepping over them.
 
+mod continued;
 mod equations;
 mod lu;
 mod sdirk;
@@ -25,6 +26,8 @@ use phsv_params::display::Num;
 use sdirk::{Sdirk, Variant};
 use serde::Serialize;
 use stepper::{Generic, Stepper};
+
+pub use continued::Continued;
 
 /// Sampled trajectory: `states[k]` at `t[k]`.
 #[derive(Debug, Clone, PartialEq, Serialize)]

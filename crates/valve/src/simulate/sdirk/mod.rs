@@ -93,6 +93,7 @@ pub(crate) enum Stop {
 }
 
 /// The SDIRK stepper on `N` states.
+#[derive(Clone)]
 pub(crate) struct Sdirk<'s, S: System<N>, const N: usize> {
     sys: &'s S,
     k: Coefficients,
@@ -135,6 +136,104 @@ pub(crate) struct Sdirk<'s, S: System<N>, const N: usize> {
     prev_error: Option<f64>,
     tstop: Option<f64>,
     stats: Statistics,
+}
+
+/// No system: the type of a stepper kept between calls ([`Sdirk::detach`]), whose
+/// system is given again before it steps ([`Sdirk::attach`]). Never evaluated: its
+/// right-hand side and Jacobian are NaN, which no step accepts.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Detached;
+
+impl<const N: usize> System<N> for Detached {
+    fn rhs(&self, _x: &[f64; N], _t: f64, out: &mut [f64; N]) {
+        out.fill(f64::NAN);
+    }
+    fn jacobian(&self, _x: &[f64; N], _t: f64) -> [[f64; N]; N] {
+        [[f64::NAN; N]; N]
+    }
+}
+
+impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
+    /// The same stepper on another system (every other part of its state unchanged).
+    fn rebind<'t, T: System<N>>(self, sys: &'t T) -> Sdirk<'t, T, N> {
+        let Sdirk {
+            sys: _,
+            k,
+            limits,
+            rtol,
+            atol,
+            variant,
+            dy_prev,
+            h_prev,
+            scale,
+            inv_scale,
+            t,
+            h,
+            y,
+            dy,
+            diff,
+            t_old,
+            y_old,
+            work,
+            work_y,
+            work_dy,
+            rhs_jac,
+            lu,
+            inverse,
+            jacobian_set,
+            op_h,
+            conv,
+            schedule,
+            prev_error,
+            tstop,
+            stats,
+        } = self;
+        Sdirk {
+            sys,
+            k,
+            limits,
+            rtol,
+            atol,
+            variant,
+            dy_prev,
+            h_prev,
+            scale,
+            inv_scale,
+            t,
+            h,
+            y,
+            dy,
+            diff,
+            t_old,
+            y_old,
+            work,
+            work_y,
+            work_dy,
+            rhs_jac,
+            lu,
+            inverse,
+            jacobian_set,
+            op_h,
+            conv,
+            schedule,
+            prev_error,
+            tstop,
+            stats,
+        }
+    }
+
+    /// The stepper without its system, to keep between calls whose system changes (a
+    /// co-simulation's demand history): [`Sdirk::attach`] continues it exactly.
+    pub(crate) fn detach(self) -> Sdirk<'static, Detached, N> {
+        self.rebind(&Detached)
+    }
+}
+
+impl<const N: usize> Sdirk<'static, Detached, N> {
+    /// Continue a [`Sdirk::detach`]ed stepper on `sys`.
+    pub(crate) fn attach<T: System<N>>(self, sys: &T) -> Sdirk<'_, T, N> {
+        self.rebind(sys)
+    }
 }
 
 impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
