@@ -139,33 +139,11 @@ impl CfdComparison {
 
     /// The figure: force against x_d at each pressure, the map's nodes and the linear law.
     pub fn figure(&self) -> Result<String, ReportError> {
-        let t = &self.table.force;
-        let mut series = Vec::new();
-        for (ip, &ps) in t.p.iter().enumerate() {
-            let bar = ps / BAR;
-            let nodes: Vec<(f64, f64)> =
-                t.x.iter()
-                    .enumerate()
-                    .map(|(ix, &x)| (x * 1e6, t.node(ix, ip)))
-                    .collect();
-            series.push(Series::points(format!("OpenFOAM, {bar:.0} bar"), nodes));
-            let (lo, hi) = (t.x[0], t.x[t.x.len() - 1]);
-            let law = |x: f64| self.linear_per_bar * bar * x;
-            series.push(Series::dashed(
-                format!("linear law, {bar:.0} bar"),
-                vec![(lo * 1e6, law(lo)), (hi * 1e6, law(hi))],
-            ));
-        }
-        plot::line_chart(
-            &Axes {
-                title: "Deflector flow force: OpenFOAM 2-D section vs the linear law (Eq 62)"
-                    .into(),
-                x_label: "x_d (µm)".into(),
-                y_label: "F_f (N)".into(),
-                log_x: false,
-                ..Default::default()
+        map_figure(
+            &self.table,
+            &FlowForce::Linear {
+                stiffness_per_pa: self.linear_per_bar / BAR,
             },
-            &series,
         )
     }
 
@@ -257,4 +235,63 @@ impl CfdComparison {
         );
         Ok(())
     }
+}
+
+/// The one figure of a CFD flow-force map (the report's section and `phsv cfd collect`):
+/// the force nodes at each pressure against the linear law `law` (Eq 62, evaluated by
+/// [`FlowForce::eval`]) over the map's range and, when the map has them, the recovery
+/// nodes in a panel below.
+pub fn map_figure(map: &JetTable, law: &FlowForce) -> Result<String, ReportError> {
+    let t = &map.force;
+    let mut series = Vec::new();
+    for (ip, &ps) in t.p.iter().enumerate() {
+        let bar = ps / BAR;
+        let nodes: Vec<(f64, f64)> =
+            t.x.iter()
+                .enumerate()
+                .map(|(ix, &x)| (x * 1e6, t.node(ix, ip)))
+                .collect();
+        series.push(Series::points(format!("OpenFOAM, {bar:.0} bar"), nodes));
+        let mut line = Vec::new();
+        for x in [t.x[0], t.x[t.x.len() - 1]] {
+            line.push((x * 1e6, law.eval(x, ps)?.0));
+        }
+        series.push(Series::dashed(format!("linear law, {bar:.0} bar"), line));
+    }
+    let force = Axes {
+        title: "Deflector flow force: OpenFOAM 2-D section vs the linear law (Eq 62)".into(),
+        x_label: "x_d (µm)".into(),
+        y_label: "F_f (N)".into(),
+        log_x: false,
+        ..Default::default()
+    };
+    let Some(r) = &map.recovery else {
+        return plot::line_chart(&force, &series);
+    };
+    let rec: Vec<Series> =
+        r.p.iter()
+            .enumerate()
+            .map(|(ip, &ps)| {
+                Series::points(
+                    format!("OpenFOAM, {:.0} bar", ps / BAR),
+                    r.x.iter()
+                        .enumerate()
+                        .map(|(ix, &x)| (x * 1e6, 100.0 * r.node(ix, ip)))
+                        .collect(),
+                )
+            })
+            .collect();
+    plot::stacked(&[
+        (force, series),
+        (
+            Axes {
+                title: "Flow recovery (looped receivers)".into(),
+                x_label: "x_d (µm)".into(),
+                y_label: "recovery (% of supply flow)".into(),
+                log_x: false,
+                ..Default::default()
+            },
+            rec,
+        ),
+    ])
 }

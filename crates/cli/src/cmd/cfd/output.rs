@@ -95,7 +95,13 @@ pub(super) fn tabulate(
     write_atomic(&h5, &t.to_hdf5()?)?;
     write_atomic(&csv, t.to_csv().as_bytes())?;
     let svg_path = stem.with_extension("svg");
-    write_atomic(&svg_path, figure(&t, linear_per_bar)?.as_bytes())?;
+    let law = phsv_jet::FlowForce::Linear {
+        stiffness_per_pa: linear_per_bar / BAR,
+    };
+    write_atomic(
+        &svg_path,
+        phsv_report::cfd::map_figure(&t.table, &law)?.as_bytes(),
+    )?;
     let k = table::stiffness(&t.table.force, opts.fit_max_x_d)?;
     let c = table::stiffness_per_bar(&t.table.force, opts.fit_max_x_d)?;
     let thesis = linear_per_bar;
@@ -142,59 +148,6 @@ pub(super) fn tabulate(
         100.0 * (c - thesis) / thesis
     );
     Ok(())
-}
-
-pub(super) fn figure(t: &CfdTable, linear_per_bar: f64) -> Result<String> {
-    let f = &t.table.force;
-    let lin = linear_per_bar / BAR;
-    let mut s = Vec::new();
-    for (ip, &ps) in f.p.iter().enumerate() {
-        s.push(Series::points(
-            format!("OpenFOAM {:.0} bar", ps / BAR),
-            f.x.iter()
-                .enumerate()
-                .map(|(ix, &x)| (x * 1e6, f.node(ix, ip)))
-                .collect(),
-        ));
-        s.push(Series::dashed(
-            format!("Eq 62 {:.0} bar", ps / BAR),
-            f.x.iter().map(|&x| (x * 1e6, lin * ps * x)).collect(),
-        ));
-    }
-    let mut rec = Vec::new();
-    if let Some(r) = &t.table.recovery {
-        for (ip, &ps) in r.p.iter().enumerate() {
-            rec.push(Series::points(
-                format!("OpenFOAM {:.0} bar", ps / BAR),
-                r.x.iter()
-                    .enumerate()
-                    .map(|(ix, &x)| (x * 1e6, 100.0 * r.node(ix, ip)))
-                    .collect(),
-            ));
-        }
-    }
-    Ok(plot::stacked(&[
-        (
-            Axes {
-                title: "Deflector flow force, OpenFOAM 2-D section".into(),
-                x_label: "x_d (µm)".into(),
-                y_label: "F_f (N)".into(),
-                log_x: false,
-                ..Default::default()
-            },
-            s,
-        ),
-        (
-            Axes {
-                title: "Flow recovery (looped receivers)".into(),
-                x_label: "x_d (µm)".into(),
-                y_label: "recovery (% of supply flow)".into(),
-                log_x: false,
-                ..Default::default()
-            },
-            rec,
-        ),
-    ])?)
 }
 
 pub(super) fn print_result(r: &CaseResult) {
