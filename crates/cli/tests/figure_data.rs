@@ -80,12 +80,15 @@ fn figure_commands_write_csv_and_hdf5_beside_the_svg() {
             phsv_params::load(&phsv_params::Source::Default, &[]).unwrap()
         );
 
-        if ["step", "loop", "bode", "linear"].contains(stem) {
+        if ["step", "loop", "bode", "linear", "jet", "stiffness"].contains(stem) {
             let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
             assert!(
                 svg.contains("mark1 (default), linear flow force"),
                 "{args:?}"
             );
+        } else {
+            let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+            assert!(svg.contains("(mark1 (default))"), "{args:?}");
         }
         let cols = r.datasets("data").unwrap();
         for name in header.iter().filter(|h| **h != "name") {

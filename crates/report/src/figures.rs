@@ -121,7 +121,7 @@ pub fn hysteresis_loop(l: &HysteresisLoop, made_by: &str) -> Result<String> {
 pub use crate::figures_bode::{BodeOptions, BodeTrace, MeasuredBandwidth, bode};
 
 /// Table 3-2 as grouped bars: analytic, FEM, thesis FEA (mm at 30 V, mm/N).
-pub fn stiffness(s: &StiffnessComparison) -> Result<String> {
+pub fn stiffness(s: &StiffnessComparison, made_by: &str) -> Result<String> {
     let r = s.rows();
     let scale = |name: &str| if name.ends_with('1') { 30.0e3 } else { 1e3 };
     let groups: Vec<String> = r
@@ -140,7 +140,7 @@ pub fn stiffness(s: &StiffnessComparison) -> Result<String> {
             .collect::<Vec<_>>()
     };
     plot::grouped_bars(
-        "Table 3-2: assembly compliances (mm at 30 V, mm/N)",
+        &format!("Table 3-2: assembly compliances (mm at 30 V, mm/N) ({made_by})"),
         "displacement (mm or mm/N)",
         &groups,
         &[
@@ -152,7 +152,7 @@ pub fn stiffness(s: &StiffnessComparison) -> Result<String> {
 }
 
 /// The `phsv jet` figure.
-pub fn jet(c: &crate::jet::JetView) -> Result<String> {
+pub fn jet(c: &crate::jet::JetView, made_by: &str) -> Result<String> {
     let mut force = Vec::new();
     for ((ps, f), (_, l)) in c.active.iter().zip(&c.linear) {
         force.push(Series::line(
@@ -184,7 +184,12 @@ pub fn jet(c: &crate::jet::JetView) -> Result<String> {
     }
     plot::stacked(&[
         (
-            axes("Deflector flow force", "x_d (µm)", "F_f (N)", false),
+            axes(
+                format!("Deflector flow force ({made_by})"),
+                "x_d (µm)",
+                "F_f (N)",
+                false,
+            ),
             force,
         ),
         (
@@ -358,6 +363,7 @@ pub fn vortex_compare(
     conventional: &[(f64, f64)],
     rotary: &[(f64, f64)],
     outlet: &[(f64, Vec<(f64, f64)>)],
+    made_by: &str,
 ) -> Result<String> {
     let lpm = |c: &[(f64, f64)], x: f64| -> Vec<(f64, f64)> {
         c.iter().map(|p| (p.0 * x, p.1 / VORTEX_LPM)).collect()
@@ -365,7 +371,7 @@ pub fn vortex_compare(
     plot::stacked(&[
         (
             axes(
-                "Conventional vortex valve: engine flow vs control flow",
+                format!("Conventional vortex valve: engine flow vs control flow ({made_by})"),
                 "control flow (l/min)",
                 "engine flow (l/min)",
                 false,
@@ -406,7 +412,12 @@ const VORTEX_LPM: f64 = 1e-3 / 60.0;
 
 /// `phsv vortex characteristic`: one concept's characteristic (SI: control flow m³/s or
 /// chamber angle degrees, engine flow m³/s; drawn in l/min).
-pub fn vortex_characteristic(name: &str, rotary: bool, c: &[(f64, f64)]) -> Result<String> {
+pub fn vortex_characteristic(
+    name: &str,
+    rotary: bool,
+    c: &[(f64, f64)],
+    made_by: &str,
+) -> Result<String> {
     let (x_label, x_scale) = if rotary {
         ("chamber angle (deg)", 1.0)
     } else {
@@ -414,7 +425,7 @@ pub fn vortex_characteristic(name: &str, rotary: bool, c: &[(f64, f64)]) -> Resu
     };
     plot::line_chart(
         &axes(
-            format!("{name} vortex valve"),
+            format!("{name} vortex valve ({made_by})"),
             x_label,
             "engine flow (l/min)",
             false,

@@ -89,7 +89,7 @@ pub fn run(a: &Args) -> Result<()> {
     }
     let p = a.common.params()?;
     let v = JetView::of(&p, Path::new("."))?;
-    let svg = figures::jet(&v)?;
+    let svg = figures::jet(&v, &a.common.made_by(&p))?;
     let path = a.common.out.join("jet.svg");
     write_atomic(&path, svg.as_bytes())?;
     let data = a

@@ -91,9 +91,10 @@ pub fn run(a: &Args) -> Result<()> {
         &path,
         figures::pareto(
             &format!(
-                "Bandwidth vs stroke, {:.0} bar, {} V",
+                "Bandwidth vs stroke, {:.0} bar, {} V ({})",
                 p.operating.supply_pressure / BAR,
-                a.amplitude
+                a.amplitude,
+                a.common.made_by(&p)
             ),
             &front
                 .iter()

@@ -19,7 +19,7 @@ pub struct Args {
 pub fn run(a: &Args) -> Result<()> {
     let p = a.common.params()?;
     let s = StiffnessComparison::of(&p)?;
-    let svg = figures::stiffness(&s)?;
+    let svg = figures::stiffness(&s, &a.common.made_by(&p))?;
     let path = a.common.out.join("stiffness.svg");
     write_atomic(&path, svg.as_bytes())?;
     let data = a

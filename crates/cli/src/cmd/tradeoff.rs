@@ -60,12 +60,13 @@ const STROKE_LEVELS_MM: [f64; 5] = [0.1, 0.2, 0.5, 1.0, 2.0];
 
 fn contour_figure(
     title: &str,
+    made_by: &str,
     f: &GridFile,
     bandwidth: &ndarray::Array2<f64>,
     current: (f64, f64),
 ) -> Result<String> {
     Ok(figures::tradeoff_map(
-        title,
+        &format!("{title} ({made_by})"),
         &f.length_ratios,
         &f.stiffness_ratios,
         f.guide_ratio,
@@ -232,6 +233,7 @@ pub fn run(a: &Args) -> Result<()> {
                     p.operating.supply_pressure / BAR,
                     a.amplitude
                 ),
+                &a.common.made_by(&p),
                 &done,
                 &done.data.bandwidth_hz,
                 cur,
@@ -243,6 +245,7 @@ pub fn run(a: &Args) -> Result<()> {
             &f2,
             contour_figure(
                 &format!("Reduced-model bandwidth without flow force (Fig 5.3), L_dr = {ldr:.2}"),
+                &a.common.made_by(&p),
                 &done,
                 &done.data.bandwidth_no_flow_force_hz,
                 cur,
@@ -262,6 +265,7 @@ pub fn run(a: &Args) -> Result<()> {
                         "Nonlinear-model bandwidth (stepped sine, {} V) and stroke (mm), L_dr = {ldr:.2}",
                         a.amplitude
                     ),
+                    &a.common.made_by(&p),
                     &done,
                     nl,
                     cur,

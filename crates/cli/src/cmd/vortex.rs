@@ -115,7 +115,12 @@ pub fn run(a: &Args) -> Result<()> {
                     .map(|k| (-2.0 + 0.1 * k as f64) * BAR)
                     .collect::<Vec<_>>(),
             )?;
-            let svg = figures::vortex_compare(&c.characteristic, &r.characteristic, &study)?;
+            let svg = figures::vortex_compare(
+                &c.characteristic,
+                &r.characteristic,
+                &study,
+                &common.source_name(),
+            )?;
             let path = common.out.join("vortex-compare.svg");
             write_atomic(&path, svg.as_bytes())?;
             let data = common.write_data(
@@ -159,7 +164,13 @@ pub fn run(a: &Args) -> Result<()> {
             let path = common.out.join(format!("vortex-{name}.svg"));
             write_atomic(
                 &path,
-                figures::vortex_characteristic(name, rotary_concept, &s.characteristic)?.as_bytes(),
+                figures::vortex_characteristic(
+                    name,
+                    rotary_concept,
+                    &s.characteristic,
+                    &common.source_name(),
+                )?
+                .as_bytes(),
             )?;
             let data = common.write_data(
                 &p,
@@ -211,6 +222,7 @@ pub fn run(a: &Args) -> Result<()> {
                     "calibrated conventional",
                     false,
                     &s.characteristic,
+                    &common.source_name(),
                 )?
                 .as_bytes(),
             )?;

@@ -143,7 +143,7 @@ fn stiffness(h: &mut Html, s: &Study) -> Result<(), ReportError> {
         st.k4, st.k5, st.k6, st.n4, st.n5, st.n6, c.fem_elements(), c.fem.levels.len(), c.fem.last_change
     ));
     h.figure(
-        &figures::stiffness(c)?,
+        &figures::stiffness(c, &figures::made_by(&s.source, &s.params))?,
         "Assembly compliances: analytic (Eqs 32-45), finite elements, thesis FEA.",
     );
     Ok(())
