@@ -100,6 +100,25 @@ fn rows(c: &Summary, r: &Summary) -> Vec<(String, f64, f64)> {
     ]
 }
 
+/// A characteristic's figure at `path` and its data beside it; the data's JSON.
+fn characteristic_files(
+    common: &Common,
+    p: &phsv_params::ValveParams,
+    name: &str,
+    rotary: bool,
+    s: &Summary,
+    path: &std::path::Path,
+) -> Result<serde_json::Value> {
+    let svg =
+        figures::vortex_characteristic(name, rotary, &s.characteristic, &common.source_name())?;
+    write_atomic(path, svg.as_bytes())?;
+    common.write_data(
+        p,
+        &vortex_data::characteristic(rotary, &s.characteristic),
+        path,
+    )
+}
+
 /// Run `phsv vortex`.
 pub fn run(a: &Args) -> Result<()> {
     match &a.action {
@@ -162,21 +181,7 @@ pub fn run(a: &Args) -> Result<()> {
                 "conventional"
             };
             let path = common.out.join(format!("vortex-{name}.svg"));
-            write_atomic(
-                &path,
-                figures::vortex_characteristic(
-                    name,
-                    rotary_concept,
-                    &s.characteristic,
-                    &common.source_name(),
-                )?
-                .as_bytes(),
-            )?;
-            let data = common.write_data(
-                &p,
-                &vortex_data::characteristic(rotary_concept, &s.characteristic),
-                &path,
-            )?;
+            let data = characteristic_files(common, &p, name, rotary_concept, &s, &path)?;
             if common.json {
                 let mut v = serde_json::to_value(&s)?;
                 v["figure"] = json!(path);
@@ -216,21 +221,8 @@ pub fn run(a: &Args) -> Result<()> {
             let toml_path = common.out.join("vortex-calibrated.toml");
             write_atomic(&toml_path, fragment.as_bytes())?;
             let path = common.out.join("vortex-calibrated.svg");
-            write_atomic(
-                &path,
-                figures::vortex_characteristic(
-                    "calibrated conventional",
-                    false,
-                    &s.characteristic,
-                    &common.source_name(),
-                )?
-                .as_bytes(),
-            )?;
-            let data = common.write_data(
-                &p,
-                &vortex_data::characteristic(false, &s.characteristic),
-                &path,
-            )?;
+            let data =
+                characteristic_files(common, &p, "calibrated conventional", false, &s, &path)?;
             let out = json!({
                 "calibrated": {"exit_discharge_coefficient": c.exit_discharge_coefficient, "momentum_efficiency": c.momentum_efficiency, "vortex_exponent": c.vortex_exponent, "pickoff_recovery": c.pickoff_recovery},
                 "targets": {"max_flow_m3_s": t.max_flow, "shutoff_control_flow_m3_s": t.shutoff_control_flow, "outlet_pressure_limit_pa": t.outlet_limit},
