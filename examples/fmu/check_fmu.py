@@ -6,8 +6,6 @@ equal-area actuator in a position loop) co-simulated through FMPy.
 
 Exit status 0 when every check passes; each check prints its numbers.
 """
-import csv
-import subprocess
 import sys
 from pathlib import Path
 
@@ -15,16 +13,12 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu, extract
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
+from fmu_checks import Checks, simulate
 
 phsv, fmu, work = sys.argv[1], sys.argv[2], Path(sys.argv[3])
 work.mkdir(parents=True, exist_ok=True)
-failures = []
-
-
-def check(name, ok, detail):
-    print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
-    if not ok:
-        failures.append(name)
+check = Checks()
+failures = check.failures
 
 
 problems = validate_fmu(fmu)
@@ -34,13 +28,7 @@ STEP_RISE = 1e-4  # phsv_valve::response::STEP_RISE: the amplifier's 0.1 ms slew
 
 
 def native(args, out):
-    subprocess.run([phsv, "simulate", *args, "--out", str(out), "--json"], check=True,
-                   stdout=subprocess.DEVNULL)
-    with open(out / "simulate.csv") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
-    head = rows[0]
-    data = np.array(rows[1:], dtype=float)
-    return data[:, head.index("t_s")], data[:, head.index("x_s_m")]
+    return simulate(phsv, args, out)
 
 
 def compare(name, signal, duration, args):

@@ -16,7 +16,6 @@
 Exit status 0 when every check passes; each check prints its numbers, and the last line
 the worst difference from `phsv simulate` over the whole sweep.
 """
-import csv
 import math
 import random
 import subprocess
@@ -26,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmu_checks import Checks, simulate
 
 AMPLITUDE = 30.0
 TOLERANCE = 1e-4  # of the step's steady state, as examples/fmu/check_fmu.py
@@ -42,16 +42,11 @@ def export(phsv, work, name, sets):
 
 
 def native(phsv, work, name, duration, sets):
-    out = work / f"native-{name}"
-    args = [phsv, "simulate", "--input", "step", "--rise", "0", "--amplitude", str(AMPLITUDE),
-            "--duration", repr(duration), "--rate", "100000", "--out", str(out), "--json"]
+    args = ["--input", "step", "--rise", "0", "--amplitude", str(AMPLITUDE),
+            "--duration", repr(duration), "--rate", "100000"]
     for s in sets:
         args += ["--set", s]
-    subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
-    with open(out / "simulate.csv") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
-    data = np.array(rows[1:], dtype=float)
-    return data[:, rows[0].index("t_s")], data[:, rows[0].index("x_s_m")]
+    return simulate(phsv, args, work / f"native-{name}")
 
 
 class Valve:
@@ -94,12 +89,8 @@ class Valve:
 
 def main(phsv, work):
     work.mkdir(parents=True, exist_ok=True)
-    failures = []
-
-    def check(name, ok, detail):
-        print(f"{'ok  ' if ok else 'FAIL'} {name}: {detail}")
-        if not ok:
-            failures.append(name)
+    check = Checks()
+    failures = check.failures
 
     fmu = export(phsv, work, "valve", [])
     # The scale: the 30 V step's steady state.

@@ -77,13 +77,10 @@ impl Common {
     pub fn write_data(
         &self,
         p: &ValveParams,
-        t: &phsv_report::data::DataTable,
+        t: phsv_report::data::DataTable,
         figure: &Path,
     ) -> Result<serde_json::Value> {
-        let (csv, h5) = t
-            .clone()
-            .made_by(&self.source_name(), p)
-            .write_beside(figure)?;
+        let (csv, h5) = t.made_by(&self.source_name(), p).write_beside(figure)?;
         Ok(serde_json::json!({"csv": csv, "hdf5": h5}))
     }
 

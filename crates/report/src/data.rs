@@ -50,14 +50,7 @@ impl DataTable {
     /// flow-force model (`flow_force_model`: linear, or table with its file) and every
     /// resolved parameter (`parameters_toml`), as root attributes of the HDF5 file.
     pub fn made_by(mut self, name: &str, p: &phsv_params::ValveParams) -> Self {
-        self.provenance = vec![
-            ("parameter_set".into(), name.into()),
-            ("flow_force_model".into(), force_model(p)),
-            (
-                "parameters_toml".into(),
-                toml::to_string(p).unwrap_or_else(|e| format!("(not written: {e})")),
-            ),
-        ];
+        self.provenance = provenance(name, p);
         self
     }
 
@@ -174,6 +167,20 @@ impl DataTable {
         phsv_io::atomic::write(&h5, &self.h5()?)?;
         Ok((csv, h5))
     }
+}
+
+/// What made a file's numbers, as `(attribute, text)` for the HDF5 root: the parameter
+/// set's name (`parameter_set`), its flow-force model (`flow_force_model`) and every
+/// resolved parameter (`parameters_toml`).
+pub fn provenance(name: &str, p: &phsv_params::ValveParams) -> Vec<(String, String)> {
+    vec![
+        ("parameter_set".into(), name.into()),
+        ("flow_force_model".into(), force_model(p)),
+        (
+            "parameters_toml".into(),
+            toml::to_string(p).unwrap_or_else(|e| format!("(not written: {e})")),
+        ),
+    ]
 }
 
 /// The flow-force model in words: `linear (10.5 N/m per bar)` or `table FILE`.

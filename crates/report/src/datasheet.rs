@@ -368,14 +368,9 @@ pub fn files(
         .into_bytes(),
     ));
     let mut w = phsv_io::h5::Writer::new();
-    // What made the numbers: the parameter set, its force model, every parameter.
-    w.attr("", "parameter_set", source)
-        .attr("", "flow_force_model", &crate::data::force_model(p))
-        .attr(
-            "",
-            "parameters_toml",
-            &toml::to_string(p).unwrap_or_else(|e| format!("(not written: {e})")),
-        );
+    for (k, v) in crate::data::provenance(source, p) {
+        w.attr("", &k, &v);
+    }
     w.attr(
         "",
         "content",

@@ -92,9 +92,7 @@ pub fn run(a: &Args) -> Result<()> {
     let svg = figures::jet(&v, &a.common.made_by(&p))?;
     let path = a.common.out.join("jet.svg");
     write_atomic(&path, svg.as_bytes())?;
-    let data = a
-        .common
-        .write_data(&p, &phsv_report::jet::data(&v), &path)?;
+    let data = a.common.write_data(&p, phsv_report::jet::data(&v), &path)?;
     if a.common.json {
         return print_json(&json!({
             "data": data,

@@ -116,7 +116,7 @@ pub fn run(a: &Args) -> Result<()> {
         .collect();
     let data = a.common.write_data(
         &p,
-        &phsv_report::data::bode(
+        phsv_report::data::bode(
             "three fidelity levels (amplitude_v 0: the small-signal linear and reduced models)",
             &table,
             p.drive.delay,

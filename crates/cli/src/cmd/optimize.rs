@@ -121,7 +121,7 @@ pub fn run(a: &Args) -> Result<()> {
         .collect();
     let data = a.common.write_data(
         &p,
-        &phsv_report::data::pareto(&[
+        phsv_report::data::pareto(&[
             &front.iter().map(|o| row(&o.design)).collect::<Vec<_>>(),
             &thesis_rows,
             &[row(&best.design)],

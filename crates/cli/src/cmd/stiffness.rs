@@ -24,7 +24,7 @@ pub fn run(a: &Args) -> Result<()> {
     write_atomic(&path, svg.as_bytes())?;
     let data = a
         .common
-        .write_data(&p, &phsv_report::data::stiffness(&s), &path)?;
+        .write_data(&p, phsv_report::data::stiffness(&s), &path)?;
     if a.common.json {
         let mut v = report_json::stiffness(&s);
         v["figure"] = json!(path.display().to_string());

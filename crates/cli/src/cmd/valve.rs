@@ -101,10 +101,10 @@ pub fn run_simulate(a: &SimulateArgs) -> Result<()> {
     let csv = || Ok(phsv_io::csv_table::format(&names, &refs).into_bytes());
     let h5 = || {
         let mut h5 = phsv_io::h5::Writer::new();
-        h5.attr("", "source", &a.common.source_name())
-            .attr("", "parameter_set", &a.common.source_name())
-            .attr("", "flow_force_model", &phsv_report::data::force_model(&p))
-            .attr("", "parameters_toml", &toml::to_string(&p)?);
+        h5.attr("", "source", &a.common.source_name());
+        for (k, v) in phsv_report::data::provenance(&a.common.source_name(), &p) {
+            h5.attr("", &k, &v);
+        }
         for ((n, u), c) in names.iter().zip(units).zip(&cols) {
             h5.vector(&format!("timeseries/{n}"), c, u);
         }
@@ -182,7 +182,7 @@ pub fn run_step(a: &StepArgs) -> Result<()> {
     write_atomic(&path, figures::step(&s, &a.common.made_by(&p))?.as_bytes())?;
     let data = a
         .common
-        .write_data(&p, &phsv_report::data::step(&s), &path)?;
+        .write_data(&p, phsv_report::data::step(&s), &path)?;
     if a.common.json {
         return print_json(&json!({
             "amplitude": s.amplitude,
@@ -344,7 +344,7 @@ pub fn run_bode(a: &BodeArgs) -> Result<()> {
         .collect();
     let data = a.common.write_data(
         &p,
-        &phsv_report::data::bode(
+        phsv_report::data::bode(
             &format!("nonlinear frequency responses, {} V", a.amplitude),
             &table,
             p.drive.delay,
@@ -429,7 +429,7 @@ pub fn run_loop(a: &LoopArgs) -> Result<()> {
     )?;
     let data = a
         .common
-        .write_data(&p, &phsv_report::data::hysteresis_loop(&l), &path)?;
+        .write_data(&p, phsv_report::data::hysteresis_loop(&l), &path)?;
     if a.common.json {
         return print_json(&json!({
             "amplitude": l.amplitude,

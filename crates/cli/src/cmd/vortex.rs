@@ -114,7 +114,7 @@ fn characteristic_files(
     write_atomic(path, svg.as_bytes())?;
     common.write_data(
         p,
-        &vortex_data::characteristic(rotary, &s.characteristic),
+        vortex_data::characteristic(rotary, &s.characteristic),
         path,
     )
 }
@@ -144,7 +144,7 @@ pub fn run(a: &Args) -> Result<()> {
             write_atomic(&path, svg.as_bytes())?;
             let data = common.write_data(
                 &p,
-                &vortex_data::compare(&c.characteristic, &r.characteristic, &study),
+                vortex_data::compare(&c.characteristic, &r.characteristic, &study),
                 &path,
             )?;
             if common.json {

@@ -106,7 +106,7 @@ impl Continued {
     /// pressure that acts at once); the statistics carry on.
     pub fn restart(&mut self, t: f64, y: [f64; NSTATES]) {
         if let Some(s) = self.stepper.take() {
-            self.done = add(self.done, stepper_stats(&s));
+            self.done += s.statistics().into();
         }
         self.t = t;
         self.y = y;
@@ -135,12 +135,10 @@ impl Continued {
 
     /// Integrator statistics over every call so far.
     pub fn stats(&self) -> SolverStats {
-        let mut s = add(
-            self.done,
-            self.stepper
-                .as_ref()
-                .map_or_else(SolverStats::default, stepper_stats),
-        );
+        let mut s = self.done;
+        if let Some(st) = &self.stepper {
+            s += st.statistics().into();
+        }
         (s.rhs_evaluations, s.jacobian_evaluations) = self.evaluations;
         s
     }
@@ -255,28 +253,6 @@ impl Continued {
         // Kept whatever happened: a failed step leaves the last accepted state.
         self.stepper = Some(stepper.detach());
         result
-    }
-}
-
-fn stepper_stats<S: System<NSTATES>>(s: &Sdirk<'_, S, NSTATES>) -> SolverStats {
-    let st = s.statistics();
-    SolverStats {
-        steps: st.steps,
-        error_test_failures: st.error_test_failures,
-        newton_iterations: st.nonlinear_solver_iterations,
-        jacobian_setups: st.linear_solver_setups,
-        ..SolverStats::default()
-    }
-}
-
-fn add(a: SolverStats, b: SolverStats) -> SolverStats {
-    SolverStats {
-        steps: a.steps + b.steps,
-        error_test_failures: a.error_test_failures + b.error_test_failures,
-        newton_iterations: a.newton_iterations + b.newton_iterations,
-        jacobian_setups: a.jacobian_setups + b.jacobian_setups,
-        rhs_evaluations: a.rhs_evaluations + b.rhs_evaluations,
-        jacobian_evaluations: a.jacobian_evaluations + b.jacobian_evaluations,
     }
 }
 

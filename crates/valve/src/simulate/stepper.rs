@@ -43,14 +43,7 @@ impl Stepper for Sdirk<'_, ValveEquations<'_>, NSTATES> {
         Ok(y)
     }
     fn stats(&self) -> SolverStats {
-        let s = self.statistics();
-        SolverStats {
-            steps: s.steps,
-            error_test_failures: s.error_test_failures,
-            newton_iterations: s.nonlinear_solver_iterations,
-            jacobian_setups: s.linear_solver_setups,
-            ..SolverStats::default()
-        }
+        self.statistics().into()
     }
 }
 

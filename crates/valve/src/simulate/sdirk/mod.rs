@@ -56,6 +56,19 @@ pub(crate) struct Statistics {
     pub linear_solver_setups: usize,
 }
 
+impl From<Statistics> for super::SolverStats {
+    /// The counts the stepper keeps (the evaluation counts are the system's).
+    fn from(s: Statistics) -> Self {
+        Self {
+            steps: s.steps,
+            error_test_failures: s.error_test_failures,
+            newton_iterations: s.nonlinear_solver_iterations,
+            jacobian_setups: s.linear_solver_setups,
+            ..Self::default()
+        }
+    }
+}
+
 /// diffsol's algorithm step for step, or the stepper's faster variant of it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Variant {
@@ -156,70 +169,43 @@ impl<const N: usize> System<N> for Detached {
 impl<'s, S: System<N>, const N: usize> Sdirk<'s, S, N> {
     /// The same stepper on another system (every other part of its state unchanged).
     fn rebind<'t, T: System<N>>(self, sys: &'t T) -> Sdirk<'t, T, N> {
-        let Sdirk {
-            sys: _,
-            k,
-            limits,
-            rtol,
-            atol,
-            variant,
-            dy_prev,
-            h_prev,
-            scale,
-            inv_scale,
-            t,
-            h,
-            y,
-            dy,
-            diff,
-            t_old,
-            y_old,
-            work,
-            work_y,
-            work_dy,
-            rhs_jac,
-            lu,
-            inverse,
-            jacobian_set,
-            op_h,
-            conv,
-            schedule,
-            prev_error,
-            tstop,
-            stats,
-        } = self;
-        Sdirk {
-            sys,
-            k,
-            limits,
-            rtol,
-            atol,
-            variant,
-            dy_prev,
-            h_prev,
-            scale,
-            inv_scale,
-            t,
-            h,
-            y,
-            dy,
-            diff,
-            t_old,
-            y_old,
-            work,
-            work_y,
-            work_dy,
-            rhs_jac,
-            lu,
-            inverse,
-            jacobian_set,
-            op_h,
-            conv,
-            schedule,
-            prev_error,
-            tstop,
-            stats,
+        macro_rules! moved {
+            ($($f:ident),*) => {{
+                let Sdirk { sys: _, $($f),* } = self;
+                Sdirk { sys, $($f),* }
+            }};
         }
+        moved!(
+            k,
+            limits,
+            rtol,
+            atol,
+            variant,
+            dy_prev,
+            h_prev,
+            scale,
+            inv_scale,
+            t,
+            h,
+            y,
+            dy,
+            diff,
+            t_old,
+            y_old,
+            work,
+            work_y,
+            work_dy,
+            rhs_jac,
+            lu,
+            inverse,
+            jacobian_set,
+            op_h,
+            conv,
+            schedule,
+            prev_error,
+            tstop,
+            stats
+        )
     }
 
     /// The stepper without its system, to keep between calls whose system changes (a
