@@ -18,8 +18,8 @@ The valve
 The test bench
     :func:`datasheet` (the virtual ISO 10770-1 bench of ``phsv datasheet``),
     :func:`calibrate` (``phsv calibrate``: the model fitted to a prototype's
-    measurements file within physical ranges, the rest predicted), :func:`fmu` (the
-    valve as an FMI 2.0 Co-Simulation FMU, ``phsv fmu``).
+    measurements file within physical ranges, the rest predicted).
+    The FMU is packaged by ``phsv fmu``.
 
 Fitting
     :func:`fit` — the models of ``phsv fit`` (the thesis's Bouc-Wen, Eqs 64-65,
@@ -53,7 +53,6 @@ from ._phsv import (
     datasheet,
     fit,
     fit_models,
-    fmu,
     loop,
     presets,
     step,
@@ -75,7 +74,6 @@ __all__ = [
     "datasheet",
     "fit",
     "fit_models",
-    "fmu",
     "linear",
     "loop",
     "presets",

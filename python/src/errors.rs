@@ -7,7 +7,6 @@
 use phsv_beam::BeamError;
 use phsv_calibrate::CalibrateError;
 use phsv_fit::FitError;
-use phsv_fmu::FmuError;
 use phsv_io::IoError;
 use phsv_jet::JetError;
 use phsv_params::ParamError;
@@ -49,8 +48,6 @@ pub enum Error {
     Tolerance(ToleranceError),
     /// Calibration to a prototype's measurements.
     Calibrate(CalibrateError),
-    /// FMU packaging.
-    Fmu(FmuError),
     /// A bad argument found by the bindings themselves.
     Value(String),
     /// Already a Python exception.
@@ -77,7 +74,6 @@ from!(
     Io(IoError),
     Tolerance(ToleranceError),
     Calibrate(CalibrateError),
-    Fmu(FmuError),
     Py(PyErr)
 );
 
@@ -208,11 +204,6 @@ impl From<Error> for PyErr {
     fn from(e: Error) -> PyErr {
         match e {
             Error::Calibrate(e) => calibrate(&e),
-            Error::Fmu(e) => match e {
-                FmuError::Params(p) => params(&p),
-                FmuError::Valve(v) => valve(&v),
-                _ => PyValueError::new_err(e.to_string()),
-            },
             Error::Params(e) => params(&e),
             Error::Valve(e) => valve(&e),
             Error::Beam(e) => beam(&e),

@@ -1,9 +1,6 @@
 """The test bench from Python: `loop`, `datasheet` and `calibrate` give the CLI's numbers
 (`phsv loop / datasheet / calibrate --json`) for the same inputs (issue 32 item 5)."""
 
-import json
-import subprocess
-
 import numpy as np
 import pytest
 
@@ -50,21 +47,3 @@ def test_calibrate_is_phsv_calibrate_json(repo, cli):
     with pytest.raises(FileNotFoundError):
         phsv.calibrate(repo / "no-such.toml")
 
-
-def test_fmu_is_phsv_fmu_json(repo, cli_path, tmp_path):
-    # The FMU's shared library the workspace builds (cargo build --release -p phsv-fmu).
-    lib = repo / "target" / "release" / "libphsv_fmu.so"
-    if not lib.is_file():
-        subprocess.run(["cargo", "build", "--release", "-p", "phsv-fmu"], cwd=repo, check=True)
-    assert lib.is_file(), f"no FMU library at {lib}"
-    f = phsv.fmu(tmp_path / "valve.fmu", "mark2", library=lib, source="mark2")
-    r = subprocess.run(
-        [str(cli_path), "fmu", "--preset", "mark2", "--library", str(lib), "--out", str(tmp_path / "cli.fmu"), "--json"],
-        capture_output=True, text=True, check=True,
-    )
-    j = json.loads(r.stdout)
-    for k in ["guid", "fmi_version", "kind", "platform", "parameters", "bytes"]:
-        assert f[k] == j[k], k
-    assert (tmp_path / "valve.fmu").read_bytes() == (tmp_path / "cli.fmu").read_bytes()
-    with pytest.raises(ValueError, match="must end in .fmu"):
-        phsv.fmu(tmp_path / "valve.zip", library=lib)

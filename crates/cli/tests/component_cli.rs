@@ -29,8 +29,10 @@ fn datasheet_json_has_the_contract_keys_and_writes_its_files() {
             .as_str()
             .is_some_and(|s| s.contains("radial_clearance"))
     );
+    assert_eq!(v["phase_90_hz"], v["phase_90_without_delay_hz"]);
     for k in [
         "bandwidth_3db_hz",
+        "phase_90_hz",
         "phase_90_without_delay_hz",
         "phase_90_with_delay_hz",
     ] {

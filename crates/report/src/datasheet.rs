@@ -23,8 +23,10 @@ fn per_amplitude(
 
 /// The datasheet as JSON (`phsv datasheet --json`); the contract keys of issue 16 are
 /// `rated_flow_m3_s`, `flow_gain_m3_s_per_v`, `pressure_gain_pa_per_v`,
-/// `leakage_m3_s`, `hysteresis_percent`, `bandwidth_3db_hz`, `phase_90_without_delay_hz`,
-/// `phase_90_with_delay_hz`.
+/// `leakage_m3_s`, `hysteresis_percent`, `bandwidth_3db_hz` and `phase_90_hz` (the 90°
+/// lag without the amplifier delay, as the datasheet's conventions say; kept for the
+/// scripts that read it), with `phase_90_without_delay_hz` (the same numbers, named) and
+/// `phase_90_with_delay_hz` beside it.
 pub fn json(d: &Datasheet) -> Value {
     let fl = &d.flow;
     json!({
@@ -56,6 +58,7 @@ pub fn json(d: &Datasheet) -> Value {
             "solver": s.stats,
         })).collect::<Vec<_>>(),
         "bandwidth_3db_hz": per_amplitude(d, |c| c.bandwidth_3db_hz),
+        "phase_90_hz": per_amplitude(d, |c| c.phase_90_without_delay_hz),
         "phase_90_without_delay_hz": per_amplitude(d, |c| c.phase_90_without_delay_hz),
         "phase_90_with_delay_hz": per_amplitude(d, |c| c.phase_90_with_delay_hz),
         "low_frequency_gain_m_per_v": per_amplitude(d, |c| c.low_frequency_gain),
