@@ -13,13 +13,11 @@ use pyo3::types::PyDict;
 const MAX_POINTS: usize = 100_000;
 
 fn summary<'py>(py: Python<'py>, s: &Summary, demand: &str) -> Result<Bound<'py, PyDict>> {
-    let mut plain = s.clone();
-    plain.characteristic.clear();
-    let d = convert::serde(py, &plain)?;
-    let d = d
+    // The CLI's JSON of the summary (`phsv vortex compare --json`), then the arrays.
+    let j = phsv_report::json::vortex_summary(s).map_err(|e| value(format!("serialising: {e}")))?;
+    let d = convert::json(py, &j)?
         .cast_into::<PyDict>()
         .map_err(|_| value("vortex summary is not a dict"))?;
-    d.del_item("characteristic")?;
     d.set_item(
         demand,
         array1(py, s.characteristic.iter().map(|c| c.0).collect()),
@@ -39,7 +37,8 @@ fn summary<'py>(py: Python<'py>, s: &Summary, demand: &str) -> Result<Bound<'py,
 /// ``quiescent_leakage_percent``, ``nonlinearity_percent``,
 /// ``outlet_pressure_limit_pa``, ``water_flow_ratio``, the shut-off point and the
 /// characteristic as arrays (``control_flow_m3_s`` or ``angle_deg`` against
-/// ``engine_flow_m3_s``, ``points`` values). SI, as ``phsv vortex compare --json``.
+/// ``engine_flow_m3_s``, ``points`` values); SI, with the display-unit keys the CLI's
+/// ``phsv vortex compare --json`` keeps for scripts (``max_flow_lpm``, ...).
 #[pyfunction]
 #[pyo3(signature = (p = None, points = 61))]
 pub fn vortex_compare<'py>(

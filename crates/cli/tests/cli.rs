@@ -346,13 +346,33 @@ fn vortex_compare_json() {
         ] {
             assert!(v[side][k].is_number(), "{side}.{k}");
         }
-        let keys = v[side].as_object().unwrap();
+        // The keys issue 7 fixed, in their display units, agree with the SI ones.
+        for k in [
+            "max_flow_lpm",
+            "flow_gain",
+            "control_pressure_ratio",
+            "outlet_pressure_limit_bar",
+        ] {
+            assert!(v[side][k].is_number(), "{side}.{k}");
+        }
+        let si = |k: &str| v[side][k].as_f64().unwrap();
+        assert!(rel(si("max_flow_lpm") * 1e-3 / 60.0, si("max_flow_m3_s")) < 1e-12);
         assert!(
-            keys.keys()
-                .all(|k| !k.ends_with("_lpm") && !k.ends_with("_bar")),
-            "{side}: {keys:?}"
+            rel(
+                si("outlet_pressure_limit_bar") * 1e5,
+                si("outlet_pressure_limit_pa")
+            ) < 1e-12
         );
     }
+    assert!(rel(v["conventional"]["max_flow_lpm"].as_f64().unwrap(), 300.0) < 0.05);
+    assert!(
+        rel(
+            v["conventional"]["shutoff_control_flow_lpm"]
+                .as_f64()
+                .unwrap(),
+            33.0
+        ) < 0.05
+    );
     assert!(v["conventional"]["flow_gain"].is_number());
     assert!(v["rotary"]["flow_gain_m3_s_per_deg"].is_number());
     let lpm = 1e-3 / 60.0;

@@ -129,11 +129,26 @@ pub fn si_of(unit: &str) -> (f64, &'static str) {
     }
 }
 
-/// A vortex-valve summary without its characteristic (`phsv vortex compare --json`).
+/// A vortex-valve summary without its characteristic (`phsv vortex compare --json`):
+/// the library's SI fields and, beside them, the keys issue 7 fixed for scripts in
+/// display units (`max_flow_lpm`, `outlet_pressure_limit_bar`,
+/// `shutoff_control_flow_lpm`, and `flow_gain` in l/min per degree for the rotary valve).
 pub fn vortex_summary(s: &phsv_vortex::compare::Summary) -> Result<Value, serde_json::Error> {
     let mut v = serde_json::to_value(s)?;
     if let Some(o) = v.as_object_mut() {
         o.remove("characteristic");
+        let lpm = phsv_vortex::LPM;
+        o.insert("max_flow_lpm".into(), json!(s.max_flow_m3_s / lpm));
+        o.insert(
+            "outlet_pressure_limit_bar".into(),
+            json!(s.outlet_pressure_limit_pa / phsv_params::BAR),
+        );
+        if let Some(q) = s.shutoff_control_flow_m3_s {
+            o.insert("shutoff_control_flow_lpm".into(), json!(q / lpm));
+        }
+        if let Some(g) = s.flow_gain_m3_s_per_deg {
+            o.insert("flow_gain".into(), json!(g / lpm));
+        }
     }
     Ok(v)
 }

@@ -64,7 +64,7 @@ pub struct FrequencyCase {
     /// refined by simulation.
     pub phase_90_without_delay_hz: f64,
     /// Frequency of 90° lag with the amplifier delay (`drive.delay`; what a bench
-    /// measures from the demand voltage), Hz, interpolated between the sweep's points.
+    /// measures from the demand voltage), Hz, refined by simulation.
     pub phase_90_with_delay_hz: f64,
 }
 
@@ -192,16 +192,19 @@ fn frequency_case(
     let kp = bracket(&lag, 90.0, "90 degree lag")?;
     let gm = |x: f64| sine_point(model, &cfg, x).map(|(g, _, _)| 20.0 * (g / g0).log10() + 3.0);
     let gp = |x: f64| sine_point(model, &cfg, x).map(|(_, p, _)| lag_deg(p) - 90.0);
-    let with_delay: Vec<f64> = pts.iter().map(|p| p.phase_deg).collect();
-    let phase_90_with_delay_hz = crate::response::bandwidth::crossing(&f, &with_delay, -90.0)
-        .ok_or_else(|| ValveError::Response {
-            message: format!(
-                "-90 degree (with the delay): no crossing between 1 Hz and 1 kHz at {amplitude} V"
-            ),
-        })?;
-    let (bw, p90) = rayon::join(
+    // The lag with the delay, as a bench measures it from the demand voltage.
+    let lag_with: Vec<f64> = pts.iter().map(|p| -p.phase_deg).collect();
+    let kw = bracket(&lag_with, 90.0, "90 degree lag with the delay")?;
+    let gw =
+        |x: f64| sine_point(model, &cfg, x).map(|(_, p, _)| lag_deg(p) + 360.0 * x * tau - 90.0);
+    let (bw, (p90, p90_with)) = rayon::join(
         || refine(&gm, f[km - 1], f[km]),
-        || refine(&gp, f[kp - 1], f[kp]),
+        || {
+            rayon::join(
+                || refine(&gp, f[kp - 1], f[kp]),
+                || refine(&gw, f[kw - 1], f[kw]),
+            )
+        },
     );
     Ok(FrequencyCase {
         amplitude_fraction: fraction,
@@ -212,7 +215,7 @@ fn frequency_case(
         low_frequency_gain: g0,
         bandwidth_3db_hz: bw?,
         phase_90_without_delay_hz: p90?,
-        phase_90_with_delay_hz,
+        phase_90_with_delay_hz: p90_with?,
     })
 }
 

@@ -145,7 +145,22 @@ pub fn bandwidth_stepped(
             d + 90.0
         })
     };
-    let (bw, p90) = rayon::join(
+    // The valve's own lag (the delay left out), refined the same way where it crosses.
+    let own = phase_without_delay(points, tau);
+    let ko = first_crossing(&own, -90.0);
+    let go = |x: f64| {
+        sine_point(model, cfg, x).map(|(_, p, _)| {
+            let mut d = p.to_degrees();
+            while d > 0.0 {
+                d -= 360.0;
+            }
+            while d < -270.0 {
+                d += 360.0;
+            }
+            d + 90.0
+        })
+    };
+    let (bw, (p90, p90_own)) = rayon::join(
         || {
             refine(
                 f[km - 1],
@@ -157,13 +172,30 @@ pub fn bandwidth_stepped(
             )
         },
         || {
-            refine(
-                f[kp - 1],
-                f[kp],
-                ph[kp - 1] + 90.0,
-                ph[kp] + 90.0,
-                tol_hz,
-                &gp,
+            rayon::join(
+                || {
+                    refine(
+                        f[kp - 1],
+                        f[kp],
+                        ph[kp - 1] + 90.0,
+                        ph[kp] + 90.0,
+                        tol_hz,
+                        &gp,
+                    )
+                },
+                || {
+                    ko.map(|k| {
+                        refine(
+                            f[k - 1],
+                            f[k],
+                            own[k - 1] + 90.0,
+                            own[k] + 90.0,
+                            tol_hz,
+                            &go,
+                        )
+                    })
+                    .transpose()
+                },
             )
         },
     );
@@ -171,7 +203,7 @@ pub fn bandwidth_stepped(
         low_frequency_gain: g0,
         bandwidth_3db_hz: bw?,
         phase_90_hz: p90?,
-        phase_90_without_delay_hz: coarse.phase_90_without_delay_hz,
+        phase_90_without_delay_hz: p90_own?,
     })
 }
 

@@ -64,7 +64,8 @@ pub struct Bandwidth {
     pub phase_90_hz: f64,
     /// Frequency where the valve's own phase lag (the delay's `−360 f τ` removed)
     /// crosses −90°, Hz; `None` when it does not within the response's frequencies.
-    /// Interpolated between the response's points (not refined by simulation).
+    /// Refined by simulation like the other crossings (stepped sine), interpolated between
+    /// the points of a chirp.
     pub phase_90_without_delay_hz: Option<f64>,
 }
 
