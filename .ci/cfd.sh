@@ -35,5 +35,26 @@ cargo run --release -q -p phsv-cli -- cfd collect --out "$out" --fit-max-x-d 50e
 cargo run --release -q -p phsv-cli -- jet --quiet --out "$out/jet" \
   --set flow_force.model=table --set "flow_force.table=$out/openfoam-table.h5"
 
+echo "== one wall-resolved case (HLP-32, laminar, steady; about two minutes)"
+wall=target/ci-cfd-wall
+rm -rf "$wall"
+cargo run --release -q -p phsv-cli -- cfd run --quiet --out "$wall" --x-d 10e-6 --pressure 70 \
+  --cfd data/cfd/wall-resolved-hlp32.toml --json > "$wall.json"
+python3 - "$wall.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+# Converged, wall-resolved (y+ < 1 on the deflector), loop flow conserved, the
+# statistics and the cavitation check present.
+assert r["converged"], r["not_converged_because"]
+assert r["y_plus_max"] < 1.0, r["y_plus_max"]
+qa, qb = r["receiver_a_flow_m3_s"], r["receiver_b_flow_m3_s"]
+assert abs(qa + qb) < 1e-3 * r["supply_flow_m3_s"], (qa, qb)
+assert r["force_standard_error_n"] < 0.02 * r["force_n"]
+assert r["cavitating_area_fraction_1"] is not None and r["cavitation_number_1"] > 0
+print(f"wall-resolved case: F = {r['force_n']:.4e} N (shear {r['force_viscous_n']:.3e} N), "
+      f"y+ max {r['y_plus_max']:.2f}, cavitating {100 * r['cavitating_area_fraction_1']:.3f} % of the area, "
+      f"{r['execution_time_s']:.0f} s CPU")
+PY
+
 echo "== tests that need OpenFOAM"
 cargo test --release -p phsv-cfd

@@ -38,6 +38,11 @@ Tolerances
 Vortex valves
     :func:`vortex_compare` (Appendix A).
 
+CFD
+    :mod:`phsv.cfd` — :func:`phsv.cfd.run_cases` runs the OpenFOAM cases that
+    ``phsv cfd sweep|mesh-study --executor write`` listed, one task per case on a Dask
+    cluster; ``phsv cfd collect`` tabulates them.
+
 Errors keep the libraries' messages: invalid parameters, inputs and grids raise
 ``ValueError`` naming the key; unreadable files ``OSError``; a failed integration
 :class:`SolverError` (a ``RuntimeError``). Long computations release the GIL, so
@@ -59,6 +64,7 @@ from ._phsv import (
     stiffness,
     vortex_compare,
 )
+from . import cfd
 from .grid import Grid, read_grid, sweep, tradeoff_grid
 from .tolerance import tolerance, tolerance_json
 from .valve import STATE_UNITS, linear, simulate
@@ -71,6 +77,7 @@ __all__ = [
     "__version__",
     "bode",
     "calibrate",
+    "cfd",
     "datasheet",
     "fit",
     "fit_models",

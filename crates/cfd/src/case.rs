@@ -66,7 +66,7 @@ impl CaseSpec {
             x_d_m: x_d,
             p_s_pa: p_s,
             p_r_pa: p_r,
-            density_kg_m3: p.fluid.density,
+            density_kg_m3: s.density_kg_m3.unwrap_or(p.fluid.density),
             port_depth_m: p.first_stage.port_depth,
             jet_width_m: p.first_stage.jet_width,
             slot_width_m: p.first_stage.slot_width,
@@ -124,14 +124,27 @@ impl CaseSpec {
     /// The steps of one run, in order: (application, log file, folder relative to the
     /// case). `Allrun` runs exactly these.
     pub fn steps(&self) -> Vec<Step> {
+        let n = self.settings.solver.processes;
         let mut v = vec![
             Step::new("blockMesh", "."),
             Step::new("topoSet", "."),
             Step::new("checkMesh", "."),
-            Step::new("simpleFoam", "."),
         ];
+        let mut solve = |app: &'static str, dir: &'static str| {
+            if n > 1 {
+                v.push(Step::new("decomposePar", dir));
+            }
+            v.push(Step {
+                processes: n,
+                ..Step::new(app, dir)
+            });
+            if n > 1 {
+                v.push(Step::new("reconstructPar", dir));
+            }
+        };
+        solve("simpleFoam", ".");
         if self.is_transient() {
-            v.push(Step::new("pimpleFoam", TRANSIENT_DIR));
+            solve("pimpleFoam", TRANSIENT_DIR);
         }
         v
     }
@@ -147,15 +160,36 @@ pub struct Step {
     pub app: &'static str,
     /// Folder it runs in, relative to the case.
     pub dir: &'static str,
+    /// MPI processes it runs on (`mpirun -np N app -parallel`); 1: serial.
+    pub processes: u32,
 }
 
 impl Step {
     fn new(app: &'static str, dir: &'static str) -> Self {
-        Self { app, dir }
+        Self {
+            app,
+            dir,
+            processes: 1,
+        }
     }
-    /// Its log file, relative to the case.
+    /// Its log file, relative to the case: `log.APP` (a decomposition or reconstruction
+    /// of the time-resolved sub-case: `log.APP.transient`).
     pub fn log(&self) -> String {
-        format!("log.{}", self.app)
+        let utility = matches!(self.app, "decomposePar" | "reconstructPar");
+        if utility && self.dir != "." {
+            format!("log.{}.{}", self.app, self.dir)
+        } else {
+            format!("log.{}", self.app)
+        }
+    }
+    /// The command line.
+    fn command(&self) -> String {
+        match self.app {
+            "decomposePar" => "decomposePar -force".into(),
+            "reconstructPar" => "reconstructPar -latestTime".into(),
+            app if self.processes > 1 => format!("mpirun -np {} {app} -parallel", self.processes),
+            app => app.into(),
+        }
     }
 }
 
@@ -210,6 +244,13 @@ pub fn generate(spec: &CaseSpec) -> Result<CaseFiles, CfdError> {
         ("Allrun".to_string(), allrun(spec)),
     ];
     files.extend(fields(spec));
+    if spec.settings.solver.processes > 1 {
+        let dict = decompose_par_dict(spec.settings.solver.processes);
+        files.push(("system/decomposeParDict".to_string(), dict.clone()));
+        if spec.is_transient() {
+            files.push((format!("{TRANSIENT_DIR}/system/decomposeParDict"), dict));
+        }
+    }
     if spec.is_transient() {
         let t = |f: &str| format!("{TRANSIENT_DIR}/{f}");
         files.extend([
@@ -232,8 +273,10 @@ fn allrun(spec: &CaseSpec) -> String {
     let mut s = String::from(
         "#!/bin/sh\n# One OpenFOAM run of this case (phsv cfd). Needs the OpenFOAM environment,\n# e.g. `. /usr/share/openfoam/etc/bashrc` (Debian) or your cluster's module.\ncd \"${0%/*}\" || exit 1\nset -e\n",
     );
+    let mut started = false;
     for step in spec.steps() {
-        if step.dir == TRANSIENT_DIR {
+        if step.dir == TRANSIENT_DIR && !started {
+            started = true;
             // Start the time-resolved run from the steady run's last written state.
             let fields = match spec.settings.turbulence {
                 Turbulence::KOmegaSst => "U p k omega nut",
@@ -241,21 +284,45 @@ fn allrun(spec: &CaseSpec) -> String {
             };
             let _ = write!(
                 s,
-                "latest=$(ls -d [0-9]* | sort -g | tail -n 1)\nmkdir -p {d}/constant {d}/0\nrm -rf {d}/constant/polyMesh\ncp -r constant/polyMesh {d}/constant/\nfor f in {fields}; do cp \"$latest/$f\" {d}/0/; done\n(cd {d} && {app} > ../{log} 2>&1)\n",
-                d = TRANSIENT_DIR,
-                app = step.app,
-                log = step.log()
+                "latest=$(ls -d [0-9]* | sort -g | tail -n 1)\nmkdir -p {d}/constant {d}/0\nrm -rf {d}/constant/polyMesh\ncp -r constant/polyMesh {d}/constant/\nfor f in {fields}; do cp \"$latest/$f\" {d}/0/; done\n",
+                d = step.dir,
+            );
+        }
+        if step.dir == TRANSIENT_DIR {
+            let _ = writeln!(
+                s,
+                "(cd {} && {} > ../{} 2>&1)",
+                step.dir,
+                step.command(),
+                step.log()
             );
         } else {
-            let _ = writeln!(s, "{} > {} 2>&1", step.app, step.log());
+            let _ = writeln!(s, "{} > {} 2>&1", step.command(), step.log());
         }
     }
     s
 }
 
+/// `system/decomposeParDict`: `n` subdomains side by side across the deflector's travel
+/// (`simple`: equal cell counts by position; it needs no graph-partitioning library,
+/// which not every OpenFOAM build has — Debian's has no Scotch decomposition).
+fn decompose_par_dict(n: u32) -> String {
+    format!(
+        "{}numberOfSubdomains {n};\n\nmethod simple;\n\nsimpleCoeffs\n{{\n    n ({n} 1 1);\n    delta 0.001;\n}}\n\ncoeffs\n{{\n    n ({n} 1 1);\n}}\n",
+        header("dictionary", "system", "decomposeParDict")
+    )
+}
+
 fn topo_set(sec: &Section, s: &CfdSettings) -> String {
     let lv = sec.levels();
-    let e = s.mesh.cell_size_m / (4.0 * f64::from(s.mesh.refinement));
+    // A quarter of the thinnest cell: the box holds the faces of the outlet plane only
+    // (the side faces of the cells above and below have their centres half a cell away).
+    let thinnest = if s.mesh.wall_cell_m > 0.0 {
+        s.mesh.wall_cell_m.min(s.mesh.cell_size_m)
+    } else {
+        s.mesh.cell_size_m
+    };
+    let e = thinnest / (4.0 * f64::from(s.mesh.refinement));
     let (sp, ro, y) = (
         sec.splitter_width / 2.0,
         sec.receiver_outer(),

@@ -73,7 +73,20 @@ pub(crate) fn control_dict(spec: &CaseSpec, transient: bool) -> String {
             "    {name}\n    {{\n        type surfaceFieldValue;\n        libs (\"libfieldFunctionObjects.so\");\n{every}        writeFields false;\n        regionType {region};\n        name {target};\n        operation sum;\n        fields (phi);\n    }}\n"
         );
     }
-    t.push_str("    pressureRange\n    {\n        type fieldMinMax;\n        libs (\"libfieldFunctionObjects.so\");\n        writeControl timeStep;\n        writeInterval 1;\n        log false;\n        mode component;\n        location false;\n        fields (p);\n    }\n}\n");
+    t.push_str("    pressureRange\n    {\n        type fieldMinMax;\n        libs (\"libfieldFunctionObjects.so\");\n        writeControl timeStep;\n        writeInterval 1;\n        log false;\n        mode component;\n        location false;\n        fields (p);\n    }\n");
+    // y+ of the first cells at every written time (laminar and low-Re: `y sqrt(nu
+    // |dU/dn|) / nu`; with wall functions, theirs), the cell volumes and, time-resolved,
+    // the mean pressure over the averaging window: the cavitation region.
+    t.push_str("    yPlus\n    {\n        type yPlus;\n        libs (\"libfieldFunctionObjects.so\");\n        executeControl writeTime;\n        writeControl writeTime;\n        log false;\n    }\n    cellVolumes\n    {\n        type writeCellVolumes;\n        libs (\"libfieldFunctionObjects.so\");\n        writeControl writeTime;\n    }\n");
+    if transient {
+        let start = s.end_time_s * (1.0 - s.average_fraction);
+        let _ = write!(
+            t,
+            "    pressureMean\n    {{\n        type fieldAverage;\n        libs (\"libfieldFunctionObjects.so\");\n        timeStart {};\n        writeControl writeTime;\n        log false;\n        fields\n        (\n            p\n            {{\n                mean on;\n                prime2Mean off;\n                base time;\n            }}\n        );\n    }}\n",
+            num(start)
+        );
+    }
+    t.push_str("}\n");
     t
 }
 

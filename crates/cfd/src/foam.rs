@@ -2,7 +2,7 @@
 //! Numbers are written in Rust's shortest round-trip form, so the same input gives the
 //! same bytes.
 
-use crate::mesh::{BlockMesh, Patch};
+use crate::mesh::{BlockMesh, Grading, Patch};
 use std::fmt::Write;
 
 /// The `FoamFile` header of a dictionary.
@@ -19,6 +19,22 @@ pub fn num(x: f64) -> String {
         "0".into()
     } else {
         format!("{x:e}")
+    }
+}
+
+/// A direction's grading: the expansion ratio of a single segment, or blockMesh's
+/// multi-grading `((fraction cells expansion) ...)`; `None` for uniform cells.
+fn grading(g: &Grading) -> Option<String> {
+    match g.0.as_slice() {
+        [s] if s.expansion.to_bits() == 1f64.to_bits() => None,
+        [s] => Some(num(s.expansion)),
+        segs => Some(format!(
+            "({})",
+            segs.iter()
+                .map(|s| format!("({} {} {})", num(s.fraction), s.cells, num(s.expansion)))
+                .collect::<Vec<_>>()
+                .join(" ")
+        )),
     }
 }
 
@@ -44,7 +60,7 @@ pub fn block_mesh_dict(m: &BlockMesh) -> String {
         let c = b.corners;
         let _ = writeln!(
             s,
-            "    hex ({} {} {} {} {} {} {} {}) ({} {} 1) simpleGrading ({} 1 1)",
+            "    hex ({} {} {} {} {} {} {} {}) ({} {} 1) simpleGrading ({} {} 1)",
             c[0],
             c[1],
             c[2],
@@ -55,7 +71,8 @@ pub fn block_mesh_dict(m: &BlockMesh) -> String {
             c[3] + n,
             b.cells[0],
             b.cells[1],
-            num(b.grading_x)
+            grading(&b.grading[0]).unwrap_or_else(|| "1e0".into()),
+            grading(&b.grading[1]).unwrap_or_else(|| "1".into()),
         );
     }
     s.push_str(");\n\nedges\n(\n);\n\nboundary\n(\n");

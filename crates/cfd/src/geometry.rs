@@ -189,6 +189,19 @@ impl Section {
         }
     }
 
+    /// Volume of the looped receivers (both channels and the loop below them), m^3.
+    pub fn loop_volume(&self) -> f64 {
+        let r = self.receiver_width;
+        (2.0 * r * self.receiver_length + (2.0 * r + self.splitter_width) * self.loop_height)
+            * self.depth
+    }
+
+    /// Volume of the two return chambers (the gaps above and below the deflector across
+    /// the section), m^3.
+    pub fn chamber_volume(&self) -> f64 {
+        2.0 * self.half_width * (self.nozzle_gap + self.receiver_gap) * self.depth
+    }
+
     /// Natural force scale `(P_s - P_r) S_w d`, N.
     pub fn force_scale(&self, p_s: f64, p_r: f64) -> f64 {
         (p_s - p_r) * self.slot_width * self.depth

@@ -24,7 +24,10 @@
 //!   whose last 30 µs are time-averaged, and a case whose averages drift is reported and
 //!   never tabulated;
 //! * [`sweep`]: a grid of cases in parallel (or on a cluster, one `Allrun` per case),
-//!   resumable, and the mesh-refinement study;
+//!   resumable, and the mesh-refinement study; [`slurm`]: the same cases as a Slurm job
+//!   array;
+//! * [`diagnostics`]: batch-means standard errors, the slowest path's transit time, y+
+//!   and the cavitation region;
 //! * [`study`]: observed order, Richardson extrapolation and grid convergence index;
 //! * [`table`]: the results as the project's jet table ([`phsv_jet::JetTable`], CSV and
 //!   HDF5) with provenance, and the `K_ff` fit.
@@ -41,6 +44,7 @@
 #![warn(missing_docs)]
 
 pub mod case;
+pub mod diagnostics;
 mod dicts;
 mod error;
 mod fields;
@@ -51,6 +55,7 @@ pub mod parse;
 pub mod result;
 pub mod run;
 pub mod settings;
+pub mod slurm;
 pub mod study;
 pub mod sweep;
 pub mod table;

@@ -57,6 +57,179 @@ impl Patch {
     ];
 }
 
+/// One segment of a block edge's grading (blockMesh multi-grading): a fraction of the
+/// edge's length, its cells and their expansion ratio (last cell over first).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Fraction of the edge length.
+    pub fraction: f64,
+    /// Cells.
+    pub cells: usize,
+    /// Last cell over first.
+    pub expansion: f64,
+}
+
+/// The cell distribution along one block direction: segments, first to last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grading(pub Vec<Segment>);
+
+impl Grading {
+    fn uniform(cells: usize) -> Self {
+        Self(vec![Segment {
+            fraction: 1.0,
+            cells,
+            expansion: 1.0,
+        }])
+    }
+    /// Cells along the edge.
+    pub fn cells(&self) -> usize {
+        self.0.iter().map(|s| s.cells).sum()
+    }
+    /// The same distribution with every segment's cells times `r` and its expansion kept
+    /// (a geometrically similar refinement: every cell splits into about `r`).
+    fn refined(&self, r: usize) -> Self {
+        Self(
+            self.0
+                .iter()
+                .map(|s| Segment {
+                    cells: s.cells * r,
+                    ..*s
+                })
+                .collect(),
+        )
+    }
+    /// The distribution read from the other end.
+    fn reversed(&self) -> Self {
+        Self(
+            self.0
+                .iter()
+                .rev()
+                .map(|s| Segment {
+                    expansion: 1.0 / s.expansion,
+                    ..*s
+                })
+                .collect(),
+        )
+    }
+    /// The cell widths of an edge of length `w`, first to last (blockMesh's rule: a
+    /// geometric series in each segment).
+    pub fn widths(&self, w: f64) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.cells());
+        for s in &self.0 {
+            let len = s.fraction * w;
+            if s.cells == 1 || (s.expansion - 1.0).abs() < 1e-12 {
+                out.extend(std::iter::repeat_n(len / s.cells as f64, s.cells));
+                continue;
+            }
+            let q = s.expansion.powf(1.0 / (s.cells - 1) as f64);
+            let first = len * (q - 1.0) / (q.powi(s.cells as i32) - 1.0);
+            out.extend((0..s.cells).map(|k| first * q.powi(k as i32)));
+        }
+        out
+    }
+}
+
+/// Cells of a geometric series from `first` growing by `q` until a cell reaches `cap`:
+/// (cells, length covered).
+fn growth(first: f64, cap: f64, q: f64) -> (usize, f64) {
+    let n = ((cap / first).ln() / q.ln()).ceil().max(1.0) as usize;
+    (n, first * (q.powi(n as i32) - 1.0) / (q - 1.0))
+}
+
+/// Cells of a geometric series from `first` growing by `q` that covers `len`.
+fn cover(first: f64, len: f64, q: f64) -> usize {
+    ((1.0 + len * (q - 1.0) / first).ln() / q.ln())
+        .ceil()
+        .max(1.0) as usize
+}
+
+/// Refinement-1 distribution across an edge of length `w` bounded at both ends by walls or
+/// feature edges: cells of `wall` at each end growing by `q` to the core size `h`
+/// (inflation layers), then uniform cells of about the last layer's size (within a factor
+/// 1.5); uniform `h` when `wall` is 0. An edge too short for a core is two series
+/// meeting in the middle.
+fn two_sided(w: f64, h: f64, wall: f64, q: f64) -> Grading {
+    if wall <= 0.0 {
+        return Grading::uniform(((w / h).round() as usize).max(1));
+    }
+    let (n, len) = growth(wall, h, q);
+    let e = q.powi(n as i32 - 1);
+    let last = wall * e;
+    let core = w - 2.0 * len;
+    if core >= last {
+        let nc = ((core / last).round() as usize).max(1);
+        let f = len / w;
+        return Grading(vec![
+            Segment {
+                fraction: f,
+                cells: n,
+                expansion: e,
+            },
+            Segment {
+                fraction: 1.0 - 2.0 * f,
+                cells: nc,
+                expansion: 1.0,
+            },
+            Segment {
+                fraction: f,
+                cells: n,
+                expansion: 1.0 / e,
+            },
+        ]);
+    }
+    let n = cover(wall, w / 2.0, q);
+    let e = q.powi(n as i32 - 1);
+    Grading(vec![
+        Segment {
+            fraction: 0.5,
+            cells: n,
+            expansion: e,
+        },
+        Segment {
+            fraction: 0.5,
+            cells: n,
+            expansion: 1.0 / e,
+        },
+    ])
+}
+
+/// Refinement-1 distribution of an outer chamber column of width `w`, fine at its inner
+/// end (first cell `wall`, or `h` without inflation layers) and growing by `q` towards
+/// the return boundary to `cap`, then uniform; first cell at the start of the edge.
+fn one_sided(w: f64, h: f64, wall: f64, q: f64, cap: f64) -> Grading {
+    if wall <= 0.0 {
+        // The mesh without inflation layers: one geometric series of total ratio `cap / h`.
+        return Grading(vec![Segment {
+            fraction: 1.0,
+            cells: base_cells(w, h, true, cap / h),
+            expansion: cap / h,
+        }]);
+    }
+    let (n, len) = growth(wall, cap, q);
+    let last = wall * q.powi(n as i32 - 1);
+    if w - len >= last {
+        let nu = (((w - len) / last).round() as usize).max(1);
+        return Grading(vec![
+            Segment {
+                fraction: len / w,
+                cells: n,
+                expansion: q.powi(n as i32 - 1),
+            },
+            Segment {
+                fraction: 1.0 - len / w,
+                cells: nu,
+                expansion: 1.0,
+            },
+        ]);
+    }
+    let n = cover(wall, w, q);
+    Grading(vec![Segment {
+        fraction: 1.0,
+        cells: n,
+        expansion: q.powi(n as i32 - 1),
+    }])
+}
+
 /// One hexahedral block: corners counter-clockwise from bottom-left, cells, grading.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Block {
@@ -64,8 +237,8 @@ pub struct Block {
     pub corners: [usize; 4],
     /// Cells along x and y.
     pub cells: [usize; 2],
-    /// Expansion ratio (last cell over first) along x.
-    pub grading_x: f64,
+    /// Cell distribution along x and along y.
+    pub grading: [Grading; 2],
 }
 
 /// A blockMesh topology in the plane, extruded by `depth`.
@@ -343,20 +516,39 @@ pub fn block_mesh(sec: &Section, m: &Mesh) -> Result<BlockMesh, CfdError> {
         }
     }
     let h = m.cell_size_m;
-    let mut group_n: BTreeMap<usize, usize> = BTreeMap::new();
-    for (i, col) in cols.iter().enumerate() {
+    let (wall, q) = (m.wall_cell_m, m.wall_growth);
+    // The distribution of a column (refinement 1), oriented left to right.
+    let column_grading = |col: &Column| {
         let w = (col.br - col.bl).max(col.tr - col.tl);
-        let n = base_cells(w, h, col.graded != 0, m.outer_grading);
+        match col.graded {
+            0 => two_sided(w, h, wall, q),
+            g => {
+                let d = one_sided(w, h, wall, q, m.outer_grading * h);
+                if g > 0 { d } else { d.reversed() }
+            }
+        }
+    };
+    // A linked group has one distribution: that of its member with the most cells.
+    let mut group: BTreeMap<usize, Grading> = BTreeMap::new();
+    for (i, col) in cols.iter().enumerate() {
+        let d = column_grading(col);
         let g = find(&mut parent, i);
-        let e = group_n.entry(g).or_insert(0);
-        *e = (*e).max(n);
+        match group.get(&g) {
+            Some(cur) if cur.cells() >= d.cells() => {}
+            _ => {
+                group.insert(g, d);
+            }
+        }
     }
     let r = m.refinement as usize;
-    let layer_n: Vec<usize> = (0..6)
-        .map(|l| r * (((ys[l + 1] - ys[l]) / h).round() as usize).max(1))
+    let layer_grading: Vec<Grading> = (0..6)
+        .map(|l| two_sided(ys[l + 1] - ys[l], h, wall, q).refined(r))
+        .collect();
+    let col_grading: Vec<Grading> = (0..cols.len())
+        .map(|i| group[&find(&mut parent, i)].refined(r))
         .collect();
     let cells: usize = (0..cols.len())
-        .map(|i| r * group_n[&find(&mut parent, i)] * layer_n[cols[i].layer])
+        .map(|i| col_grading[i].cells() * layer_grading[cols[i].layer].cells())
         .sum();
     if cells > m.max_cells {
         return Err(CfdError::TooLarge {
@@ -384,16 +576,11 @@ pub fn block_mesh(sec: &Section, m: &Mesh) -> Result<BlockMesh, CfdError> {
             vid(col.tr, y1),
             vid(col.tl, y1),
         ];
-        let nx = r * group_n[&find(&mut parent, i)];
-        let grading_x = match col.graded {
-            -1 => 1.0 / m.outer_grading,
-            1 => m.outer_grading,
-            _ => 1.0,
-        };
+        let (gx, gy) = (col_grading[i].clone(), layer_grading[col.layer].clone());
         blocks.push(Block {
             corners: v,
-            cells: [nx, layer_n[col.layer]],
-            grading_x,
+            cells: [gx.cells(), gy.cells()],
+            grading: [gx, gy],
         });
         // Side neighbours: the previous/next column of the same layer sharing the edge.
         let left_open = cols.iter().any(|o| {

@@ -19,6 +19,7 @@
 
 use crate::CfdError;
 use crate::case::CaseSpec;
+use crate::diagnostics::{batch_means_error, cavitating_fraction, deflector_y_plus};
 use crate::parse::{Series, function_object_file, parse_check_mesh, parse_solver_log, read_series};
 use crate::settings::Mode;
 use serde::{Deserialize, Serialize};
@@ -74,6 +75,36 @@ pub struct CaseResult {
     /// Lowest absolute pressure `P_r + rho p` in the domain over the window, Pa (below
     /// the vapour pressure the fluid would cavitate; not modelled).
     pub min_pressure_pa: f64,
+    /// Standard error of the mean force, N: batch means over the window (transient), or
+    /// half the force band over the window (steady: the iterative error). `None`: too
+    /// few samples for batch means.
+    #[serde(default)]
+    pub force_standard_error_n: Option<f64>,
+    /// Standard error of the flow recovery (batch means of the loop flow over the mean
+    /// supply flow; steady: half the band).
+    #[serde(default)]
+    pub recovery_standard_error_1: Option<f64>,
+    /// Transit time of the slowest path, s: the larger of loop volume over loop flow and
+    /// chamber volume over return flow (the loop is left out when its flow is below
+    /// 0.1 % of the supply: at null it carries none). Transient cases only.
+    #[serde(default)]
+    pub slowest_transit_s: Option<f64>,
+    /// Averaging window over the slowest transit.
+    #[serde(default)]
+    pub window_transits: Option<f64>,
+    /// Cavitation number `(P_r - p_v) / (P_s - P_r)` with `p_v` = `vapour_pressure_pa`.
+    #[serde(default)]
+    pub cavitation_number_1: f64,
+    /// Fraction of the section's area below the vapour pressure (window-mean pressure
+    /// of a transient case, last pressure of a steady one); `None`: fields not written.
+    #[serde(default)]
+    pub cavitating_area_fraction_1: Option<f64>,
+    /// Largest y+ of the first cells on the deflector at the last written time.
+    #[serde(default)]
+    pub y_plus_max: Option<f64>,
+    /// Area-weighted mean y+ on the deflector.
+    #[serde(default)]
+    pub y_plus_mean: Option<f64>,
     /// Initial residual of each field at the last iteration.
     pub residuals: BTreeMap<String, f64>,
     /// Iterations (steady) or time steps (transient) run.
@@ -313,6 +344,12 @@ pub fn assess_with(
                     s.window_iterations, s.monitor_tolerance
                 ));
             }
+            if s.force_tolerance > 0.0 && fband > s.force_tolerance * force.abs() {
+                reasons.push(format!(
+                    "force varies by {fband:.3e} N over the last {} iterations, above {:.1e} of the force {force:.3e} N itself",
+                    s.window_iterations, s.force_tolerance
+                ));
+            }
         }
         Mode::Transient => {
             let mid = 0.5 * (t0 + t_end);
@@ -330,6 +367,12 @@ pub fn assess_with(
                     s.monitor_tolerance
                 ));
             }
+            if s.force_tolerance > 0.0 && d > s.force_tolerance * force.abs() {
+                reasons.push(format!(
+                    "force averages over the two halves of the window differ by {d:.3e} N, above {:.1e} of the force {force:.3e} N itself",
+                    s.force_tolerance
+                ));
+            }
         }
     }
     if flow_band > flow_tol {
@@ -337,7 +380,38 @@ pub fn assess_with(
             "flows vary by {flow_band:.3e} of the supply flow over the window, above {flow_tol:.1e}"
         ));
     }
-    let (qa_m, _, _) = st(&qa);
+    let (qa_m, qa_band, _) = st(&qa);
+    let sec = spec.section()?;
+    let (force_se, recovery_se, transit) = match s.mode {
+        Mode::Steady => (Some(fband / 2.0), Some(qa_band / 2.0 / q_s), None),
+        Mode::Transient => {
+            let loop_t = (qa_m.abs() > 1e-3 * q_s).then(|| sec.loop_volume() / qa_m.abs());
+            let q_r = st(&ret).0;
+            let chamber_t = (q_r > 0.0).then(|| sec.chamber_volume() / q_r);
+            (
+                batch_means_error(&fx.t, &fx.v, t0),
+                batch_means_error(&qa.t, &qa.v, t0).map(|e| e / q_s),
+                loop_t.into_iter().chain(chamber_t).reduce(f64::max),
+            )
+        }
+    };
+    let window_transits = transit.map(|tr| (t_end - t0) / tr);
+    if s.mode == Mode::Transient && s.min_window_transits > 0.0 {
+        match window_transits {
+            Some(n) if n >= s.min_window_transits => {}
+            Some(n) => reasons.push(format!(
+                "the averaging window spans {n:.2} transits of the slowest path ({:.3e} s), fewer than solver.min_window_transits = {}",
+                transit.unwrap_or(f64::NAN),
+                s.min_window_transits
+            )),
+            None => reasons.push(
+                "no transit time of the slowest path (no mean flow through the loop or the returns)".into(),
+            ),
+        }
+    }
+    let p_v = spec.settings.vapour_pressure_pa;
+    let cavitating = cavitating_fraction(&out, spec.p_r_pa, spec.density_kg_m3, p_v)?;
+    let y_plus = deflector_y_plus(&out)?;
     let pmin_window = pmin
         .t
         .iter()
@@ -367,6 +441,14 @@ pub fn assess_with(
         recovery_1: qa_m / q_s,
         flow_band_1: flow_band,
         min_pressure_pa: spec.p_r_pa + spec.density_kg_m3 * pmin_window,
+        force_standard_error_n: force_se,
+        recovery_standard_error_1: recovery_se,
+        slowest_transit_s: transit,
+        window_transits,
+        cavitation_number_1: (spec.p_r_pa - p_v) / (spec.p_s_pa - spec.p_r_pa),
+        cavitating_area_fraction_1: cavitating,
+        y_plus_max: y_plus.map(|y| y.0),
+        y_plus_mean: y_plus.map(|y| y.1),
         residuals: log.final_residuals(),
         iterations: log.iterations,
         window_start: t0,

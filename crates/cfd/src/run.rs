@@ -229,7 +229,7 @@ fn clean_outputs(dir: &Path) -> Result<(), CfdError> {
         let e = e.map_err(|e| CfdError::file(dir, e))?;
         let name = e.file_name().to_string_lossy().to_string();
         let is_time = name != "0" && name.parse::<f64>().is_ok();
-        if is_time && e.path().is_dir() {
+        if (is_time || name.starts_with("processor")) && e.path().is_dir() {
             rm_dir(e.path())?;
         } else if name.starts_with("log.") || name == RESULT_FILE {
             std::fs::remove_file(e.path()).map_err(|err| CfdError::file(e.path(), err))?;
@@ -316,11 +316,13 @@ pub fn complete_outputs(dir: &Path, case: &CaseFiles) -> Option<CaseResult> {
         .iter()
         .all(|(rel, text)| std::fs::read_to_string(dir.join(rel)).is_ok_and(|t| &t == text));
     let log = std::fs::read_to_string(dir.join(format!("log.{}", case.spec.application()))).ok()?;
+    // The last line of a run is `End` (`Finalising parallel run` after it when it ran on
+    // MPI ranks).
     let ended = log
         .lines()
         .rev()
-        .find(|l| !l.trim().is_empty())
         .map(str::trim)
+        .find(|l| !l.is_empty() && *l != "Finalising parallel run")
         == Some("End");
     if !(all_same && ended) {
         return None;

@@ -96,6 +96,14 @@ pub struct Mesh {
     pub outer_grading: f64,
     /// Largest mesh accepted (refused before it is written).
     pub max_cells: usize,
+    /// Height of the first cell at every wall and feature edge at refinement 1, m
+    /// (inflation layers growing by `wall_growth` to `cell_size_m`; refinement `r` divides
+    /// it by about `r`). `0` (the default): uniform cells, as the map of
+    /// `data/tables/mark1-openfoam` was made. Wall-resolved (y+ < 1, no wall functions)
+    /// needs about 0.8 µm with the thesis's fluid at 140 bar (see `data/cfd/`).
+    pub wall_cell_m: f64,
+    /// Largest ratio of neighbouring cells in the inflation layers (refinement 1).
+    pub wall_growth: f64,
 }
 
 impl Default for Mesh {
@@ -105,6 +113,8 @@ impl Default for Mesh {
             refinement: 2,
             outer_grading: 4.0,
             max_cells: 2_000_000,
+            wall_cell_m: 0.0,
+            wall_growth: 1.15,
         }
     }
 }
@@ -133,6 +143,17 @@ pub struct Solver {
     pub average_fraction: f64,
     /// Transient: largest Courant number of the adaptive time step.
     pub max_courant: f64,
+    /// Band (steady) or drift between the window's halves (transient) of the force
+    /// relative to the force itself; `0` (the default, as the map was judged): relative
+    /// to the force scale with `monitor_tolerance` only.
+    pub force_tolerance: f64,
+    /// MPI processes of each run (`decomposePar`, `mpirun -np N … -parallel`,
+    /// `reconstructPar`); 1 (the default): serial. A job array task asks for as many.
+    #[serde(skip_serializing_if = "is_serial")]
+    pub processes: u32,
+    /// Transient: fewest transits of the slowest path (the loop or the return chambers,
+    /// volume over mean flow) the averaging window must span; `0`: not required.
+    pub min_window_transits: f64,
 }
 
 impl Default for Solver {
@@ -147,6 +168,9 @@ impl Default for Solver {
             end_time_s: 4e-5,
             average_fraction: 0.75,
             max_courant: 0.8,
+            force_tolerance: 0.0,
+            processes: 1,
+            min_window_transits: 0.0,
         }
     }
 }
@@ -159,6 +183,15 @@ pub struct CfdSettings {
     pub turbulence: Turbulence,
     /// Dynamic viscosity, Pa s: 0.01, the phosphate ester of the thesis's CFD (Table 3-4).
     pub viscosity_pa_s: f64,
+    /// Density, kg/m^3; absent: the parameter set's `fluid.density` (1004, Table 3-6).
+    /// The test bench's HLP-32 mineral oil is about 860 kg/m^3 at 40 °C.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_kg_m3: Option<f64>,
+    /// Absolute vapour (cavitation-onset) pressure of the fluid, Pa: below it a case's
+    /// region is reported as cavitating. 100 Pa (the default) is the order of the vapour
+    /// pressure of mineral oils and phosphate esters at 40 °C; dissolved air comes out
+    /// at higher pressures (gaseous cavitation), so a larger value is the cautious one.
+    pub vapour_pressure_pa: f64,
     /// Turbulence intensity at the supply inlet (fraction of the jet velocity).
     pub inlet_turbulence_intensity: f64,
     /// Turbulent mixing length at the supply inlet, in `J_w` (0.07 of a duct width).
@@ -176,6 +209,8 @@ impl Default for CfdSettings {
         Self {
             turbulence: Turbulence::KOmegaSst,
             viscosity_pa_s: 0.01,
+            density_kg_m3: None,
+            vapour_pressure_pa: 100.0,
             inlet_turbulence_intensity: 0.05,
             inlet_mixing_length_jet_widths: 0.07,
             geometry: Geometry::default(),
@@ -183,6 +218,12 @@ impl Default for CfdSettings {
             solver: Solver::default(),
         }
     }
+}
+
+/// One process: the key is left out of a case's `phsv-case.json`, so cases written before
+/// it existed keep their fingerprint.
+fn is_serial(n: &u32) -> bool {
+    *n == 1
 }
 
 fn check(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), CfdError> {
@@ -213,6 +254,9 @@ impl CfdSettings {
     /// Check every setting once; errors name the dotted key.
     pub fn validate(&self) -> Result<(), CfdError> {
         check("viscosity_pa_s", self.viscosity_pa_s, 0.0, 10.0, "Pa s")?;
+        if let Some(rho) = self.density_kg_m3 {
+            check("density_kg_m3", rho, 100.0, 3000.0, "kg/m^3")?;
+        }
         check(
             "inlet_turbulence_intensity",
             self.inlet_turbulence_intensity,
@@ -269,6 +313,18 @@ impl CfdSettings {
             "1",
         )?;
         check_int("mesh.max_cells", self.mesh.max_cells as u64, 1, 100_000_000)?;
+        let wall = self.mesh.wall_cell_m;
+        if !(wall.is_finite() && (wall == 0.0 || (1e-9..self.mesh.cell_size_m).contains(&wall))) {
+            return Err(CfdError::Setting {
+                key: "mesh.wall_cell_m".into(),
+                value: wall.to_string(),
+                allowed: format!(
+                    "must be 0 (uniform cells) or from 1e-9 m to below mesh.cell_size_m = {:e} m",
+                    self.mesh.cell_size_m
+                ),
+            });
+        }
+        check("mesh.wall_growth", self.mesh.wall_growth, 1.0, 1.5, "1")?;
         let s = &self.solver;
         check_int(
             "solver.max_iterations",
@@ -305,6 +361,26 @@ impl CfdSettings {
         check("solver.end_time_s", s.end_time_s, 0.0, 1.0, "s")?;
         check("solver.average_fraction", s.average_fraction, 0.0, 1.0, "1")?;
         check("solver.max_courant", s.max_courant, 0.0, 10.0, "1")?;
+        check_int("solver.processes", s.processes.into(), 1, 1024)?;
+        for (k, v, hi) in [
+            ("solver.force_tolerance", s.force_tolerance, 1.0),
+            ("solver.min_window_transits", s.min_window_transits, 1000.0),
+        ] {
+            if !(v.is_finite() && (0.0..=hi).contains(&v)) {
+                return Err(CfdError::Setting {
+                    key: k.into(),
+                    value: v.to_string(),
+                    allowed: format!("must be from 0 (not required) to {hi}"),
+                });
+            }
+        }
+        check(
+            "vapour_pressure_pa",
+            self.vapour_pressure_pa,
+            0.0,
+            1e6,
+            "Pa",
+        )?;
         Ok(())
     }
 
@@ -336,6 +412,7 @@ impl CfdSettings {
                 "max_iterations",
                 "start_iterations",
                 "window_iterations",
+                "processes",
             ],
         );
         let s: Self = Value::Table(table)

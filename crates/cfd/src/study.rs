@@ -37,6 +37,10 @@ pub struct Richardson {
     pub gci_medium: f64,
     /// Monotone convergence (`s > 0`); false: oscillatory.
     pub monotone: bool,
+    /// Monotone with an observed order from 1 to 3: the asymptotic range in which the
+    /// extrapolation and the GCI are to be believed for a second-order scheme.
+    #[serde(default)]
+    pub asymptotic: bool,
 }
 
 /// Richardson extrapolation of `values` (coarse to fine) on meshes of cell sizes `h`
@@ -96,6 +100,7 @@ pub fn richardson(quantity: &str, h: [f64; 3], values: [f64; 3]) -> Result<Richa
         gci_fine,
         gci_medium,
         monotone: s > 0.0,
+        asymptotic: s > 0.0 && (1.0..=3.0).contains(&p),
     })
 }
 
@@ -112,4 +117,15 @@ pub struct MeshStudy {
     pub force: Richardson,
     /// The flow recovery.
     pub recovery: Richardson,
+    /// The pressure part of the force (`None`: no order, e.g. two equal values).
+    #[serde(default)]
+    pub force_pressure: Option<Richardson>,
+    /// The viscous (wall-shear) part of the force.
+    #[serde(default)]
+    pub force_viscous: Option<Richardson>,
+    /// The secant flow-force stiffness over the supply pressure, `F / (x_d P_s)` in N/m
+    /// per bar — Eq 62's coefficient when `x_d` is in the linear range (`None` at
+    /// `x_d = 0`).
+    #[serde(default)]
+    pub stiffness_per_bar: Option<Richardson>,
 }

@@ -265,7 +265,21 @@ pub fn study(planned: &[Planned], results: &[CaseResult]) -> Result<MeshStudy, C
     let h = [0, 1, 2].map(|k| planned[k].case.mesh.cell_size());
     let f = [0, 1, 2].map(|k| results[k].force_n);
     let q = [0, 1, 2].map(|k| results[k].recovery_1);
+    let part = |name: &str, v: [f64; 3]| crate::study::richardson(name, h, v).ok();
+    let spec = &planned[0].case.spec;
+    let per_bar = spec.x_d_m * spec.p_s_pa / phsv_params::BAR;
     Ok(MeshStudy {
+        force_pressure: part(
+            "force_pressure_n",
+            [0, 1, 2].map(|k| results[k].force_pressure_n),
+        ),
+        force_viscous: part(
+            "force_viscous_n",
+            [0, 1, 2].map(|k| results[k].force_viscous_n),
+        ),
+        stiffness_per_bar: (per_bar != 0.0)
+            .then(|| part("k_ff_per_bar_n_m", f.map(|x| x / per_bar)))
+            .flatten(),
         refinements: [0, 1, 2].map(|k| planned[k].case.spec.settings.mesh.refinement),
         cells: [0, 1, 2].map(|k| results[k].cells),
         results: results.to_vec(),

@@ -212,6 +212,25 @@ pub fn build(
             "cfd/min_pressure".to_string(),
             ds(get(|r| r.min_pressure_pa), "Pa"),
         ),
+        (
+            "cfd/force_standard_error".to_string(),
+            ds(get(|r| r.force_standard_error_n.unwrap_or(f64::NAN)), "N"),
+        ),
+        (
+            "cfd/cavitation_number".to_string(),
+            ds(get(|r| r.cavitation_number_1), "1"),
+        ),
+        (
+            "cfd/cavitating_area_fraction".to_string(),
+            ds(
+                get(|r| r.cavitating_area_fraction_1.unwrap_or(f64::NAN)),
+                "1",
+            ),
+        ),
+        (
+            "cfd/y_plus_max".to_string(),
+            ds(get(|r| r.y_plus_max.unwrap_or(f64::NAN)), "1"),
+        ),
         ("cfd/cells".to_string(), ds(get(|r| r.cells as f64), "1")),
         (
             "cfd/iterations".to_string(),

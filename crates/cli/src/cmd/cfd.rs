@@ -47,6 +47,134 @@ impl CfdOpts {
     }
 }
 
+/// Where the cases of a sweep or mesh study run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Executor {
+    /// Here, `--jobs` at a time.
+    Local,
+    /// On a Slurm cluster: the cases and an `sbatch`-ready job array are written, nothing
+    /// runs here; `phsv cfd collect` (or the same command again) tabulates them.
+    Slurm,
+    /// Anywhere else: the cases and their list `cases.txt` are written, nothing runs here
+    /// (e.g. `phsv.cfd.run_cases(folder, client)` on a Dask cluster).
+    Write,
+}
+
+/// How the cases run.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ExecOpts {
+    /// `local` (run here), `slurm` (write a job array, one case per task) or `write`
+    /// (write the cases and their list `cases.txt` for another engine).
+    #[arg(long, value_enum, default_value = "local")]
+    pub executor: Executor,
+    /// Cases run at once here (each uses one core; default 1). Local only.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Wall-time limit of one array task (Slurm's `--time`, e.g. `12:00:00`). Slurm only.
+    #[arg(long = "slurm-time", value_name = "TIME")]
+    pub slurm_time: Option<String>,
+    /// Partition of the job array. Slurm only.
+    #[arg(long = "slurm-partition", value_name = "NAME")]
+    pub slurm_partition: Option<String>,
+    /// Account of the job array. Slurm only.
+    #[arg(long = "slurm-account", value_name = "NAME")]
+    pub slurm_account: Option<String>,
+}
+
+impl ExecOpts {
+    /// The Slurm options, or `None` to run here; an option of the other executor is an error.
+    fn slurm(&self) -> Result<Option<phsv_cfd::slurm::SlurmOptions>> {
+        match self.executor {
+            Executor::Local | Executor::Write => {
+                for (name, set) in [
+                    ("--slurm-time", self.slurm_time.is_some()),
+                    ("--slurm-partition", self.slurm_partition.is_some()),
+                    ("--slurm-account", self.slurm_account.is_some()),
+                ] {
+                    if set {
+                        bail!("{name} has no effect without --executor slurm");
+                    }
+                }
+                if self.executor == Executor::Write && self.jobs.is_some() {
+                    bail!("--jobs has no effect with --executor write (nothing runs here)");
+                }
+                Ok(None)
+            }
+            Executor::Slurm => {
+                if self.jobs.is_some() {
+                    bail!("--jobs has no effect with --executor slurm (one array task per case)");
+                }
+                Ok(Some(phsv_cfd::slurm::SlurmOptions {
+                    time: self.slurm_time.clone().unwrap_or_else(|| "24:00:00".into()),
+                    partition: self.slurm_partition.clone(),
+                    account: self.slurm_account.clone(),
+                }))
+            }
+        }
+    }
+}
+
+/// Write the cases for another engine (a Slurm job array, or their list) and say how to
+/// run them; `false` when they are to run here.
+fn elsewhere(
+    exec: &ExecOpts,
+    planned: &[Planned],
+    out: &std::path::Path,
+    json: bool,
+    then: &str,
+) -> Result<bool> {
+    let slurm = exec.slurm()?;
+    match (exec.executor, slurm) {
+        (Executor::Slurm, Some(o)) => job_array(planned, out, &o, json, then)?,
+        (Executor::Write, _) => {
+            let list = phsv_cfd::slurm::write_cases(planned, out)?;
+            if json {
+                print_json(&json!({
+                    "case_list": list,
+                    "cases": planned.iter().map(|p| &p.dir).collect::<Vec<_>>(),
+                    "cells": planned.iter().map(|p| p.case.mesh.cells()).collect::<Vec<_>>(),
+                }))?;
+            } else {
+                println!(
+                    "wrote {} cases and their list {}: run each folder's Allrun (e.g. phsv.cfd.run_cases in Python, on a Dask cluster), then {then}",
+                    planned.len(),
+                    list.display()
+                );
+            }
+        }
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
+/// Write a job array and say how to submit it.
+fn job_array(
+    planned: &[Planned],
+    out: &std::path::Path,
+    o: &phsv_cfd::slurm::SlurmOptions,
+    json: bool,
+    then: &str,
+) -> Result<()> {
+    let script = phsv_cfd::slurm::write_job_array(planned, out, o)?;
+    let cells: Vec<usize> = planned.iter().map(|p| p.case.mesh.cells()).collect();
+    if json {
+        return print_json(&json!({
+            "job_script": script,
+            "cases": planned.iter().map(|p| &p.dir).collect::<Vec<_>>(),
+            "cells": cells,
+            "memory_per_task_bytes": phsv_cfd::slurm::memory_mib(cells.iter().copied().max().unwrap_or(0)) * 1024 * 1024,
+            "time_per_task": o.time,
+        }));
+    }
+    println!(
+        "wrote {} cases and the job array {}: submit it with `sbatch {}`, then {then}",
+        planned.len(),
+        script.display(),
+        script.display()
+    );
+    Ok(())
+}
+
 /// Arguments of `phsv cfd`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -125,9 +253,8 @@ pub enum Action {
         /// Supply pressures, bar (comma-separated).
         #[arg(long, value_delimiter = ',', required = true)]
         pressures: Vec<f64>,
-        /// Cases run at once (each uses one core).
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
+        #[command(flatten)]
+        exec: ExecOpts,
     },
     /// Run one point on three meshes: observed order, Richardson extrapolation, GCI.
     MeshStudy {
@@ -144,9 +271,8 @@ pub enum Action {
         /// Refinement levels, coarse to fine (mesh.refinement).
         #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
         refinements: Vec<u32>,
-        /// Cases run at once.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
+        #[command(flatten)]
+        exec: ExecOpts,
     },
     /// Tabulate the finished cases in the sweep folder --out (run here, or elsewhere
     /// with each case's Allrun).
@@ -227,14 +353,25 @@ pub fn run(a: &Args) -> Result<()> {
             table: topts,
             x_d,
             pressures,
-            jobs,
+            exec,
         } => {
             let p = common.params()?;
             let s = cfd.settings()?;
+            exec.slurm()?;
             let ps: Vec<f64> = pressures.iter().map(|b| b * BAR).collect();
             let planned = sweep::plan(&p, &s, x_d, &ps, &common.out)?;
+            let then = format!("`phsv cfd collect --out {}`", common.out.display());
+            if elsewhere(exec, &planned, &common.out, common.json, &then)? {
+                return Ok(());
+            }
             let of = OpenFoam::detect()?;
-            let outcomes = run_planned(&of, &planned, *jobs, common.progress(), "OpenFOAM sweep");
+            let outcomes = run_planned(
+                &of,
+                &planned,
+                exec.jobs.unwrap_or(1),
+                common.progress(),
+                "OpenFOAM sweep",
+            );
             let mut results = Vec::new();
             let mut failed = Vec::new();
             for o in outcomes {
@@ -262,7 +399,7 @@ pub fn run(a: &Args) -> Result<()> {
             x_d,
             pressure,
             refinements,
-            jobs,
+            exec,
         } => {
             let [r1, r2, r3] = refinements.as_slice() else {
                 bail!("--refinements needs three levels, coarse to fine (got {refinements:?})");
@@ -277,8 +414,18 @@ pub fn run(a: &Args) -> Result<()> {
                 [*r1, *r2, *r3],
                 &common.out,
             )?;
+            let then = "run this command again with --executor local to make the study from them";
+            if elsewhere(exec, &planned, &common.out, common.json, then)? {
+                return Ok(());
+            }
             let of = OpenFoam::detect()?;
-            let outcomes = run_planned(&of, &planned, *jobs, common.progress(), "mesh study");
+            let outcomes = run_planned(
+                &of,
+                &planned,
+                exec.jobs.unwrap_or(1),
+                common.progress(),
+                "mesh study",
+            );
             let mut results = Vec::new();
             for o in outcomes {
                 results.push(o.result?.0);
@@ -300,20 +447,43 @@ pub fn run(a: &Args) -> Result<()> {
                 common.out.join("mesh-study.json").display()
             );
             for (k, r) in st.results.iter().enumerate() {
+                let opt = |v: Option<f64>, scale: f64, unit: &str| {
+                    v.map_or("n/a".to_string(), |x| format!("{:.3}{unit}", x * scale))
+                };
                 println!(
-                    "  refinement {}: {:>7} cells, h = {:.3e} m: F = {:.6e} N, recovery {:.5}",
-                    st.refinements[k], r.cells, st.force.cell_size_m[k], r.force_n, r.recovery_1
+                    "  refinement {}: {:>7} cells, h = {:.3e} m: F = {:.6e} N ± {} (pressure {:+.4e}, shear {:+.4e}), recovery {:.5}; y+ max {}, cavitating {} of the area (sigma {:.3}), {:.0} s CPU",
+                    st.refinements[k],
+                    r.cells,
+                    st.force.cell_size_m[k],
+                    r.force_n,
+                    opt(r.force_standard_error_n, 1.0, " N"),
+                    r.force_pressure_n,
+                    r.force_viscous_n,
+                    r.recovery_1,
+                    opt(r.y_plus_max, 1.0, ""),
+                    opt(r.cavitating_area_fraction_1, 100.0, " %"),
+                    r.cavitation_number_1,
+                    r.execution_time_s
                 );
             }
-            for q in [&st.force, &st.recovery] {
+            let parts = [&st.force_pressure, &st.force_viscous, &st.stiffness_per_bar];
+            for q in [&st.force, &st.recovery]
+                .into_iter()
+                .chain(parts.into_iter().flatten())
+            {
                 println!(
-                    "  {}: observed order {:.2}{}, extrapolated {:.6e}, GCI fine {:.2} %, GCI medium {:.2} %",
+                    "  {}: observed order {:.2}{}, extrapolated {:.6e}, GCI fine {:.2} %, GCI medium {:.2} %{}",
                     q.quantity,
                     q.order,
                     if q.monotone { "" } else { " (oscillatory)" },
                     q.extrapolated,
                     100.0 * q.gci_fine,
-                    100.0 * q.gci_medium
+                    100.0 * q.gci_medium,
+                    if q.asymptotic {
+                        ""
+                    } else {
+                        " — outside the asymptotic range (order 1 to 3, monotone): no bounded error"
+                    }
                 );
             }
             Ok(())

@@ -202,9 +202,28 @@ pub(super) fn study_files(st: &MeshStudy, out: &Path) -> Result<()> {
     let cells: Vec<f64> = st.cells.iter().map(|&c| c as f64).collect();
     let f = st.force.values.to_vec();
     let q = st.recovery.values.to_vec();
+    let col = |g: &dyn Fn(&CaseResult) -> f64| st.results.iter().map(g).collect::<Vec<f64>>();
+    let nan = f64::NAN;
+    let fp = col(&|r| r.force_pressure_n);
+    let fv = col(&|r| r.force_viscous_n);
+    let se = col(&|r| r.force_standard_error_n.unwrap_or(nan));
+    let yp = col(&|r| r.y_plus_max.unwrap_or(nan));
+    let cav = col(&|r| r.cavitating_area_fraction_1.unwrap_or(nan));
+    let cpu = col(&|r| r.execution_time_s);
     let csv = phsv_io::csv_table::format(
-        &["cell_size_m", "cells_1", "force_n", "recovery_1"],
-        &[&h, &cells, &f, &q],
+        &[
+            "cell_size_m",
+            "cells_1",
+            "force_n",
+            "force_pressure_n",
+            "force_viscous_n",
+            "force_standard_error_n",
+            "recovery_1",
+            "y_plus_max_1",
+            "cavitating_area_fraction_1",
+            "execution_time_s",
+        ],
+        &[&h, &cells, &f, &fp, &fv, &se, &q, &yp, &cav, &cpu],
     );
     write_atomic(&out.join("mesh-study.csv"), csv.as_bytes())?;
     let mut w = phsv_io::h5::Writer::new();
@@ -213,7 +232,11 @@ pub(super) fn study_files(st: &MeshStudy, out: &Path) -> Result<()> {
         "content",
         "phsv cfd mesh study: one case on three meshes",
     );
-    for r in [&st.force, &st.recovery] {
+    let parts = [&st.force_pressure, &st.force_viscous, &st.stiffness_per_bar];
+    for r in [&st.force, &st.recovery]
+        .into_iter()
+        .chain(parts.into_iter().flatten())
+    {
         w.attr(
             "",
             &format!("{}_richardson", r.quantity),
@@ -227,6 +250,12 @@ pub(super) fn study_files(st: &MeshStudy, out: &Path) -> Result<()> {
     w.vector("cells", &cells, "1");
     w.vector("force", &f, "N");
     w.vector("recovery", &q, "1");
+    w.vector("force_pressure", &fp, "N");
+    w.vector("force_viscous", &fv, "N");
+    w.vector("force_standard_error", &se, "N");
+    w.vector("y_plus_max", &yp, "1");
+    w.vector("cavitating_area_fraction", &cav, "1");
+    w.vector("execution_time", &cpu, "s");
     write_atomic(&out.join("mesh-study.h5"), &w.to_bytes()?)?;
     let um =
         |v: &[f64]| -> Vec<(f64, f64)> { h.iter().zip(v).map(|(a, b)| (a * 1e6, *b)).collect() };

@@ -1,0 +1,119 @@
+"""OpenFOAM cases of ``phsv cfd`` run on a Dask cluster.
+
+``phsv cfd sweep ... --executor write --out DIR`` (or ``mesh-study``) writes every case
+folder and their list ``DIR/cases.txt``; :func:`run_cases` runs each listed folder's
+``Allrun`` as one task (one core each) on a ``distributed.Client`` or in this process,
+and ``phsv cfd collect --out DIR`` (or the same ``mesh-study`` command again) tabulates
+them, exactly as after a local or a Slurm run. OpenFOAM must be in the workers'
+environment (its ``etc/bashrc`` sourced, or ``openfoam_bashrc`` given).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+from pathlib import Path
+from typing import Any
+
+from .grid import _default_client
+
+CASE_LIST = "cases.txt"
+"""The case list ``phsv cfd ... --executor write|slurm`` writes into its output folder."""
+
+
+def case_list(folder: os.PathLike | str) -> list[Path]:
+    """The case folders listed in ``folder/cases.txt``, as absolute paths.
+
+    Raises ``OSError`` when the list is missing and ``ValueError`` naming the line when a
+    listed folder holds no ``Allrun``.
+    """
+    root = Path(folder).resolve()
+    text = (root / CASE_LIST).read_text(encoding="utf-8")
+    cases = []
+    for k, line in enumerate(text.splitlines(), start=1):
+        name = line.strip()
+        if not name:
+            continue
+        case = (root / name).resolve()
+        if root not in case.parents:
+            raise ValueError(f"{root / CASE_LIST}, line {k}: {name!r} is outside {root}")
+        if not (case / "Allrun").is_file():
+            raise ValueError(f"{root / CASE_LIST}, line {k}: {case} has no Allrun (not a phsv cfd case)")
+        cases.append(case)
+    if not cases:
+        raise ValueError(f"{root / CASE_LIST}: lists no case")
+    return cases
+
+
+def _finished(case: Path) -> bool:
+    """Whether a case's solver log ends normally (it is not run again)."""
+    spec = (case / "phsv-case.json").read_text(encoding="utf-8")
+    app = "pimpleFoam" if '"mode": "transient"' in spec else "simpleFoam"
+    log = case / f"log.{app}"
+    if not log.is_file():
+        return False
+    text = log.read_text(encoding="utf-8", errors="replace")
+    # `End`, then `Finalising parallel run` when it ran on MPI ranks.
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip() and ln.strip() != "Finalising parallel run"]
+    return bool(lines) and lines[-1] == "End"
+
+
+def run_case(case: os.PathLike | str, openfoam_bashrc: str | None = None, nice: int = 19) -> dict[str, Any]:
+    """Run one case folder's ``Allrun`` (skipped when it has finished); what happened.
+
+    Returns ``{"case": path, "ran": bool, "returncode": int}``; a failed run keeps its
+    logs in the case folder (``phsv cfd collect`` names the failed step).
+    """
+    case = Path(case).resolve()
+    if _finished(case):
+        return {"case": str(case), "ran": False, "returncode": 0}
+    rc = openfoam_bashrc or os.environ.get("PHSV_OPENFOAM_BASHRC")
+    source = f'. "{rc}" >/dev/null 2>&1; ' if rc else ""
+    cmd = f'{source}cd "{case}" && exec nice -n {int(nice)} sh ./Allrun'
+    done = subprocess.run(["bash", "-c", cmd], stdin=subprocess.DEVNULL, capture_output=True, check=False)
+    return {"case": str(case), "ran": True, "returncode": done.returncode}
+
+
+def run_cases(
+    folder: os.PathLike | str,
+    client: Any = None,
+    openfoam_bashrc: str | None = None,
+    nice: int = 19,
+    retries: int = 0,
+) -> list[dict[str, Any]]:
+    """Run every case listed in ``folder/cases.txt``, one task per case.
+
+    Parameters
+    ----------
+    folder : path
+        The output folder of ``phsv cfd sweep|mesh-study --executor write``.
+    client : distributed.Client, optional
+        The cluster (its workers must see ``folder``, e.g. on a shared file system).
+        None: the current default client if one exists, otherwise the cases run one
+        after another in this process.
+    openfoam_bashrc : str, optional
+        OpenFOAM's ``etc/bashrc`` to source on the workers (default: the
+        ``PHSV_OPENFOAM_BASHRC`` environment variable, else OpenFOAM already in the
+        workers' environment).
+    nice : int
+        Scheduling priority of each run (19: below interactive work).
+    retries : int
+        Retries of a task whose worker raised.
+
+    Returns
+    -------
+    list of dict
+        :func:`run_case`'s record of each case, in list order.
+    """
+    if not (isinstance(nice, int) and 0 <= nice <= 19):
+        raise ValueError(f"nice = {nice!r}: must be a whole number from 0 to 19")
+    cases = case_list(folder)
+    if client is None:
+        client = _default_client()
+    if client is None:
+        return [run_case(c, openfoam_bashrc, nice) for c in cases]
+    futures = [
+        client.submit(run_case, str(c), openfoam_bashrc, nice, key=f"phsv-cfd-{c.name}-{abs(hash(str(c)))}", retries=retries, pure=False)
+        for c in cases
+    ]
+    return client.gather(futures)
