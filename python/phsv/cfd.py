@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import uuid
 from pathlib import Path
 from typing import Any
 
@@ -112,8 +113,11 @@ def run_cases(
         client = _default_client()
     if client is None:
         return [run_case(c, openfoam_bashrc, nice) for c in cases]
+    # A fresh key per call: a case list run again must look at the folders again, not
+    # at the results the scheduler may still hold from the last call.
+    call = uuid.uuid4().hex
     futures = [
-        client.submit(run_case, str(c), openfoam_bashrc, nice, key=f"phsv-cfd-{c.name}-{abs(hash(str(c)))}", retries=retries, pure=False)
-        for c in cases
+        client.submit(run_case, str(c), openfoam_bashrc, nice, key=f"phsv-cfd-{call}-{k}", retries=retries, pure=False)
+        for k, c in enumerate(cases)
     ]
     return client.gather(futures)

@@ -48,6 +48,10 @@ pub struct CaseResult {
     /// `phsv cfd collect --flow-tolerance`).
     #[serde(default)]
     pub flow_tolerance: f64,
+    /// The residual tolerance a steady case was judged with (`solver.residual_tolerance`
+    /// unless re-judged with `--residual-tolerance`).
+    #[serde(default)]
+    pub residual_tolerance: f64,
     /// Restoring flow force on the deflector `−F_x`, N (window mean).
     pub force_n: f64,
     /// Pressure part of `−F_x`, N.
@@ -427,6 +431,7 @@ pub fn assess_with(
         converged: reasons.is_empty(),
         not_converged_because: reasons,
         monitor_tolerance: s.monitor_tolerance,
+        residual_tolerance: s.residual_tolerance,
         flow_tolerance: flow_tol,
         force_n: force,
         force_pressure_n: st(&fxp).0,

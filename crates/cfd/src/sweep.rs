@@ -131,14 +131,10 @@ pub fn run_all(
 /// The results in a sweep folder: every case folder (one holding `phsv-case.json`)
 /// with its stored result, or — for a case run elsewhere with `Allrun` — its outputs
 /// parsed and assessed now (and the result stored). Folders whose run has not
-/// finished are listed as errors. With `force_tolerance` and/or `flow_tolerance`, every
-/// finished case is judged again from its outputs with those tolerances (the stored
-/// results are left as they are; each result records the tolerances it was judged with).
-pub fn collect(
-    out: &Path,
-    force_tolerance: Option<f64>,
-    flow_tolerance: Option<f64>,
-) -> Result<Collected, CfdError> {
+/// finished are listed as errors. With other [`Tolerances`], every finished case is
+/// judged again from its outputs with them (the stored results are left as they are;
+/// each result records the tolerances it was judged with).
+pub fn collect(out: &Path, t: Tolerances) -> Result<Collected, CfdError> {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(out)
         .map_err(|e| CfdError::file(out, e))?
         .filter_map(Result::ok)
@@ -148,13 +144,7 @@ pub fn collect(
     dirs.sort();
     let mut v = Vec::new();
     for d in dirs {
-        let r = collect_one(&d).and_then(|r| {
-            if force_tolerance.is_none() && flow_tolerance.is_none() {
-                Ok(r)
-            } else {
-                reassess(&d, &r, force_tolerance, flow_tolerance)
-            }
-        });
+        let r = collect_one(&d).and_then(|r| rejudge(&d, &r, t));
         v.push((d, r));
     }
     Ok(v)
@@ -169,18 +159,50 @@ fn read_spec(dir: &Path) -> Result<CaseSpec, CfdError> {
     })
 }
 
-/// Judge a finished case again with other tolerances.
-fn reassess(
-    dir: &Path,
-    r: &CaseResult,
-    force_tolerance: Option<f64>,
-    flow_tolerance: Option<f64>,
-) -> Result<CaseResult, CfdError> {
-    let mut spec = read_spec(dir)?;
-    if let Some(t) = force_tolerance {
-        spec.settings.solver.monitor_tolerance = t;
+/// Convergence tolerances a finished case is judged again with (`None`: its settings').
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Tolerances {
+    /// `solver.monitor_tolerance` (the force's band, a fraction of the force scale).
+    pub force: Option<f64>,
+    /// The flows' band, a fraction of the supply flow.
+    pub flow: Option<f64>,
+    /// `solver.residual_tolerance` (steady: every field's last initial residual): for a
+    /// SIMPLE run whose residual stalls orders of magnitude down while its monitors are
+    /// flat. The run itself stops at the settings' tolerance, so changing it there
+    /// would make another case.
+    pub residual: Option<f64>,
+}
+
+/// Judge a finished case in `dir` again with other tolerances (`r` itself when `t`
+/// changes none).
+pub fn rejudge(dir: &Path, r: &CaseResult, t: Tolerances) -> Result<CaseResult, CfdError> {
+    if t == Tolerances::default() {
+        return Ok(r.clone());
     }
-    spec.settings.validate()?;
+    let mut spec = read_spec(dir)?;
+    if let Some(v) = t.force {
+        spec.settings.solver.monitor_tolerance = v;
+    }
+    if let Some(v) = t.residual {
+        spec.settings.solver.residual_tolerance = v;
+    }
+    spec.settings.validate().map_err(|e| match e {
+        CfdError::Setting {
+            key,
+            value,
+            allowed,
+        } => CfdError::Setting {
+            key: match key.as_str() {
+                "solver.monitor_tolerance" => "--monitor-tolerance".into(),
+                "solver.residual_tolerance" => "--residual-tolerance".into(),
+                _ => key,
+            },
+            value,
+            allowed,
+        },
+        other => other,
+    })?;
+    let flow_tolerance = t.flow;
     if let Some(t) = flow_tolerance
         && !(t.is_finite() && t > 0.0 && t <= 1.0)
     {

@@ -4,9 +4,9 @@
 //! cut out). The expected numbers were computed from the same files by an independent
 //! script (time-step-weighted means over the last half of the run).
 
-use phsv_cfd::CaseSpec;
 use phsv_cfd::parse::{parse_check_mesh, parse_series, parse_solver_log, read_series};
 use phsv_cfd::result::assess_case;
+use phsv_cfd::{CaseSpec, CfdError};
 use std::path::{Path, PathBuf};
 
 fn sample() -> PathBuf {
@@ -231,5 +231,39 @@ fn implausible_force_records_are_not_converged() {
             "`{why}` not in {:?}",
             r.not_converged_because
         );
+    }
+}
+
+/// Judging again: no other tolerance gives the stored result back unchanged; a force
+/// tolerance far below the sample's drift makes it not converged and is recorded; a
+/// residual tolerance is recorded (it judges steady runs only: the sample is
+/// time-resolved, so its verdict stands); an impossible tolerance is refused naming the
+/// option.
+#[test]
+fn finished_cases_are_judged_again() {
+    use phsv_cfd::sweep::{Tolerances, rejudge};
+    let r = assess_case(&sample(), &spec(), "sample", None).unwrap();
+    assert_eq!(rejudge(&sample(), &r, Tolerances::default()).unwrap(), r);
+    let strict = Tolerances {
+        force: Some(1e-9),
+        ..Default::default()
+    };
+    let s = rejudge(&sample(), &r, strict).unwrap();
+    assert!(!s.converged);
+    assert_eq!(s.monitor_tolerance, 1e-9);
+    let res = Tolerances {
+        residual: Some(1e-3),
+        ..Default::default()
+    };
+    let q = rejudge(&sample(), &r, res).unwrap();
+    assert!(q.converged);
+    assert_eq!(q.residual_tolerance, 1e-3);
+    let bad = Tolerances {
+        residual: Some(-1.0),
+        ..Default::default()
+    };
+    match rejudge(&sample(), &r, bad) {
+        Err(CfdError::Setting { key, .. }) => assert_eq!(key, "--residual-tolerance"),
+        other => panic!("{other:?}"),
     }
 }

@@ -271,6 +271,11 @@ pub enum Action {
         /// Refinement levels, coarse to fine (mesh.refinement).
         #[arg(long, value_delimiter = ',', default_value = "1,2,4")]
         refinements: Vec<u32>,
+        /// Judge the finished steady cases' final residuals with this tolerance instead
+        /// of solver.residual_tolerance (the runs still stop at the settings' value): for
+        /// a SIMPLE residual that stalls orders of magnitude down while the force is flat.
+        #[arg(long = "residual-tolerance")]
+        residual_tolerance: Option<f64>,
         #[command(flatten)]
         exec: ExecOpts,
     },
@@ -288,6 +293,9 @@ pub enum Action {
         /// a fraction of the supply flow.
         #[arg(long = "flow-tolerance")]
         flow_tolerance: Option<f64>,
+        /// Judge every finished steady case's final residuals again with this tolerance.
+        #[arg(long = "residual-tolerance")]
+        residual_tolerance: Option<f64>,
     },
 }
 
@@ -399,6 +407,7 @@ pub fn run(a: &Args) -> Result<()> {
             x_d,
             pressure,
             refinements,
+            residual_tolerance,
             exec,
         } => {
             let [r1, r2, r3] = refinements.as_slice() else {
@@ -426,9 +435,13 @@ pub fn run(a: &Args) -> Result<()> {
                 common.progress(),
                 "mesh study",
             );
+            let t = sweep::Tolerances {
+                residual: *residual_tolerance,
+                ..Default::default()
+            };
             let mut results = Vec::new();
             for o in outcomes {
-                results.push(o.result?.0);
+                results.push(sweep::rejudge(&o.dir, &o.result?.0, t)?);
             }
             let st = sweep::study(&planned, &results)?;
             let text = serde_json::to_string_pretty(&st)?;
@@ -493,10 +506,16 @@ pub fn run(a: &Args) -> Result<()> {
             table: topts,
             monitor_tolerance,
             flow_tolerance,
+            residual_tolerance,
         } => {
             let p = common.params()?;
             let dir = &common.out;
-            let found = sweep::collect(dir, *monitor_tolerance, *flow_tolerance)?;
+            let t = sweep::Tolerances {
+                force: *monitor_tolerance,
+                flow: *flow_tolerance,
+                residual: *residual_tolerance,
+            };
+            let found = sweep::collect(dir, t)?;
             let mut results = Vec::new();
             let mut failed = Vec::new();
             for (d, r) in found {
