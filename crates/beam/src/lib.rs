@@ -80,8 +80,6 @@ pub struct Derived {
     pub piezo_moment_30v: f64,
     /// Free bimorph tip deflection at 30 V (Eq 13), m.
     pub free_tip_deflection_30v: f64,
-    /// Linear flow-force stiffness at the operating supply pressure (Eq 62), N/m.
-    pub flow_force_stiffness: f64,
 }
 
 impl Derived {
@@ -96,7 +94,6 @@ impl Derived {
             guide_ratio: p.guide_ratio(),
             piezo_moment_30v: 30.0 * a.moment_per_volt(),
             free_tip_deflection_30v: 30.0 * a.free_tip_deflection_per_volt(),
-            flow_force_stiffness: p.linear_flow_force_stiffness(),
         }
     }
 }

@@ -114,6 +114,9 @@ pub struct Study {
     pub params: ValveParams,
     /// Derived ratios and constants.
     pub derived: Derived,
+    /// The flow-force stiffness at null the model uses, `dF_f/dx_d (0)` at the jet's
+    /// supply, N/m (Eq 62 for the linear law; the table's slope for a table).
+    pub flow_force_stiffness: f64,
     /// The thesis prototype this is, if any.
     pub prototype: Option<&'static str>,
     /// Table 3-2: analytic, FEM, thesis FEA.
@@ -176,6 +179,7 @@ impl Study {
         let proto = prototype(&p);
         progress(SECTIONS[0]);
         let derived = Derived::of(&p);
+        let flow_force_stiffness = model.flow_force_stiffness()?;
         progress(SECTIONS[1]);
         let stiffness = StiffnessComparison::of(&p)?;
         progress(SECTIONS[2]);
@@ -252,6 +256,7 @@ impl Study {
             source: source.to_string(),
             params: p,
             derived,
+            flow_force_stiffness,
             prototype: proto.map(|x| x.0),
             stiffness,
             flow_force,

@@ -15,11 +15,17 @@ pub struct Args {
 pub fn run(a: &Args) -> Result<()> {
     let p = a.common.params()?;
     let d = Derived::of(&p);
+    // K_ff as the model uses it (Eq 62 for the linear law, the table's slope for a table).
+    let kff = crate::common::model(&p)?.flow_force_stiffness()?;
     if a.common.json {
+        let mut derived = serde_json::to_value(&d)?;
+        if let Some(m) = derived.as_object_mut() {
+            m.insert("flow_force_stiffness".into(), kff.into());
+        }
         return print_json(&serde_json::json!({
             "source": a.common.source_name(),
             "parameters": p,
-            "derived": d,
+            "derived": derived,
         }));
     }
     // Valid TOML that `phsv params FILE` reads back to the same set: the derived
@@ -47,6 +53,6 @@ pub fn run(a: &Args) -> Result<()> {
         "# free bimorph tip deflection at 30 V = {:.4} mm (Eq 13)",
         d.free_tip_deflection_30v * 1e3
     );
-    println!("# K_ff  = {:.1} N/m at P_s (Eq 62)", d.flow_force_stiffness);
+    println!("# K_ff  = {kff:.1} N/m at P_s (Eq 62)");
     Ok(())
 }

@@ -83,8 +83,4 @@ impl ValveParams {
     pub fn guide_ratio(&self) -> f64 {
         self.deflector.guide_length / self.feedback_wire.length
     }
-    /// `K_ff` at the operating supply pressure of the linear law, N/m (Eq 62).
-    pub fn linear_flow_force_stiffness(&self) -> f64 {
-        self.flow_force.stiffness_per_bar * self.operating.supply_pressure / crate::BAR
-    }
 }

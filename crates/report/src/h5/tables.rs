@@ -102,7 +102,7 @@ pub(super) fn parameters(w: &mut Writer, s: &Study) {
         ("free_tip_deflection_30v_m", d.free_tip_deflection_30v, "m"),
         (
             "flow_force_stiffness_n_per_m",
-            d.flow_force_stiffness,
+            s.flow_force_stiffness,
             "N/m",
         ),
     ] {

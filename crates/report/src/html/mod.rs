@@ -91,7 +91,7 @@ fn parameters(h: &mut Html, s: &Study) {
             ],
             vec![
                 "K_ff at P_s (N/m, Eq 62)".into(),
-                f(d.flow_force_stiffness, 1),
+                f(s.flow_force_stiffness, 1),
             ],
             vec![
                 "flow-force model / hysteresis model".into(),
