@@ -280,6 +280,7 @@ pub fn build(
         )),
         ("run_time_s".into(), format!("{run_time:.0} wall, {cpu_time:.0} CPU (OpenFOAM ExecutionTime), summed over the tabulated cases")),
         ("left_out".into(), if left_out.is_empty() { "none".into() } else { left_out.join(" | ") }),
+        ("cavitating".into(), cavitating(&grid)),
     ];
     for s in study {
         attrs.push((
@@ -418,4 +419,31 @@ pub fn from_results(
         .flat_map(|s| [s.force.clone(), s.recovery.clone()])
         .collect();
     build(name, &all, &studies, &describe)
+}
+
+/// The nodes whose single-phase solution falls below the vapour pressure somewhere (their
+/// force is that of a flow that would cavitate), with the area fraction and the
+/// cavitation number; `none`, or `not recorded` for cases written before the check.
+fn cavitating(grid: &[&CaseResult]) -> String {
+    let mut v = Vec::new();
+    let mut unknown = 0;
+    for r in grid {
+        match r.cavitating_area_fraction_1 {
+            Some(f) if f > 0.0 => v.push(format!(
+                "x_d {:.1} um, P_s {:.0} bar: {:.3} % of the area below the vapour pressure (sigma {:.3})",
+                r.x_d_m * 1e6,
+                r.p_s_pa / BAR,
+                100.0 * f,
+                r.cavitation_number_1
+            )),
+            Some(_) => {}
+            None => unknown += 1,
+        }
+    }
+    match (v.is_empty(), unknown) {
+        (true, 0) => "none".into(),
+        (true, _) => "not recorded (cases made before the cavitation check)".into(),
+        (false, 0) => v.join(" | "),
+        (false, n) => format!("{} | {n} cases not recorded", v.join(" | ")),
+    }
 }

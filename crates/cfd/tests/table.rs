@@ -150,3 +150,39 @@ fn mirror_completion() {
     );
     assert_eq!(f.node(1, 0), -f.node(3, 0));
 }
+
+/// Nodes whose single-phase flow falls below the vapour pressure are named in the
+/// `cavitating` attribute with their area fraction and cavitation number; without the
+/// check's record (cases made before it) the attribute says so rather than "none".
+#[test]
+fn cavitating_nodes_are_flagged() {
+    let attr = |t: &phsv_cfd::table::CfdTable| {
+        t.attrs
+            .iter()
+            .find(|(k, _)| k == "cavitating")
+            .map(|(_, v)| v.clone())
+            .unwrap()
+    };
+    let g = grid(None);
+    let t = build("test", &g, &[], &[]).unwrap();
+    assert!(attr(&t).starts_with("not recorded"), "{}", attr(&t));
+    let mut g: Vec<CaseResult> = g
+        .into_iter()
+        .map(|mut r| {
+            r.cavitating_area_fraction_1 = Some(0.0);
+            r.cavitation_number_1 = 0.1;
+            r
+        })
+        .collect();
+    assert_eq!(attr(&build("test", &g, &[], &[]).unwrap()), "none");
+    let k = g
+        .iter()
+        .position(|r| r.x_d_m == 10e-6 && r.p_s_pa == 140e5)
+        .unwrap();
+    g[k].cavitating_area_fraction_1 = Some(0.06);
+    let a = attr(&build("test", &g, &[], &[]).unwrap());
+    assert_eq!(
+        a,
+        "x_d 10.0 um, P_s 140 bar: 6.000 % of the area below the vapour pressure (sigma 0.100)"
+    );
+}
