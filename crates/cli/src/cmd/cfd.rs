@@ -463,13 +463,16 @@ pub fn run(a: &Args) -> Result<()> {
                 let opt = |v: Option<f64>, scale: f64, unit: &str| {
                     v.map_or("n/a".to_string(), |x| format!("{:.3}{unit}", x * scale))
                 };
+                let se = r
+                    .force_standard_error_n
+                    .map_or("n/a".to_string(), |x| format!("{x:.1e} N"));
                 println!(
                     "  refinement {}: {:>7} cells, h = {:.3e} m: F = {:.6e} N ± {} (pressure {:+.4e}, shear {:+.4e}), recovery {:.5}; y+ max {}, cavitating {} of the area (sigma {:.3}), {:.0} s CPU",
                     st.refinements[k],
                     r.cells,
                     st.force.cell_size_m[k],
                     r.force_n,
-                    opt(r.force_standard_error_n, 1.0, " N"),
+                    se,
                     r.force_pressure_n,
                     r.force_viscous_n,
                     r.recovery_1,
