@@ -18,7 +18,7 @@ pub fn run(a: &Args) -> Result<()> {
     // K_ff as the model uses it (Eq 62 for the linear law, the table's slope for a table).
     let kff = crate::common::model(&p)?.flow_force_stiffness()?;
     if a.common.json {
-        let mut derived = serde_json::to_value(&d)?;
+        let mut derived = serde_json::to_value(d)?;
         if let Some(m) = derived.as_object_mut() {
             m.insert("flow_force_stiffness".into(), kff.into());
         }
