@@ -79,7 +79,27 @@ enum Command {
     Cfd(cmd::cfd::Args),
 }
 
+/// A reader that stops early (`phsv params | head`) closes the pipe: `println!` then
+/// panics on the broken pipe. That is not an error of the command: exit quietly with
+/// 141, a shell's status of a writer stopped by SIGPIPE, like other command-line tools.
+fn quiet_on_closed_stdout() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let msg = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> std::process::ExitCode {
+    quiet_on_closed_stdout();
     let cli = Cli::parse();
     phsv_io::atomic::set_flush_to_disk(cli.fsync);
     let result = match cli.command {

@@ -1080,3 +1080,26 @@ fn issue32_drives_beyond_the_rated_signal_warn() {
         );
     }
 }
+
+/// A reader that closes the pipe before the output is written (`phsv params | head -0`)
+/// stops the command quietly with status 141, as a writer stopped by SIGPIPE, not with a
+/// panic and its backtrace.
+#[test]
+fn closed_stdout_stops_quietly() {
+    for _ in 0..3 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_phsv"))
+            .args(["params"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        // 141 when the first line met the closed pipe; 0 only if all of it was written
+        // before the pipe closed (not with a reader gone before the process starts).
+        assert_eq!(out.status.code(), Some(141), "{stderr}");
+    }
+}
