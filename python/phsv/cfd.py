@@ -10,6 +10,7 @@ environment (its ``etc/bashrc`` sourced, or ``openfoam_bashrc`` given).
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import uuid
@@ -48,8 +49,9 @@ def case_list(folder: os.PathLike | str) -> list[Path]:
 
 def _finished(case: Path) -> bool:
     """Whether a case's solver log ends normally (it is not run again)."""
-    spec = (case / "phsv-case.json").read_text(encoding="utf-8")
-    app = "pimpleFoam" if '"mode": "transient"' in spec else "simpleFoam"
+    spec = json.loads((case / "phsv-case.json").read_text(encoding="utf-8"))
+    mode = spec.get("settings", {}).get("solver", {}).get("mode", "transient")
+    app = "pimpleFoam" if mode == "transient" else "simpleFoam"
     log = case / f"log.{app}"
     if not log.is_file():
         return False

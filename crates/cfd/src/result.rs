@@ -271,7 +271,8 @@ pub fn assess_with(
     let st = |m: &Monitor| window_stats(&m.t, &m.v, t0);
     let (force, fband, fstd) = st(&fx);
     let (q_s, _, _) = st(&supply);
-    let scale_f = spec.section()?.force_scale(spec.p_s_pa, spec.p_r_pa);
+    let sec = spec.section()?;
+    let scale_f = sec.force_scale(spec.p_s_pa, spec.p_r_pa);
     let mut reasons = Vec::new();
     if !log.ended {
         reasons.push(format!("{app} did not end normally (no `End` in its log)"));
@@ -385,12 +386,11 @@ pub fn assess_with(
         ));
     }
     let (qa_m, qa_band, _) = st(&qa);
-    let sec = spec.section()?;
+    let q_r = st(&ret).0;
     let (force_se, recovery_se, transit) = match s.mode {
         Mode::Steady => (Some(fband / 2.0), Some(qa_band / 2.0 / q_s), None),
         Mode::Transient => {
             let loop_t = (qa_m.abs() > 1e-3 * q_s).then(|| sec.loop_volume() / qa_m.abs());
-            let q_r = st(&ret).0;
             let chamber_t = (q_r > 0.0).then(|| sec.chamber_volume() / q_r);
             (
                 batch_means_error(&fx.t, &fx.v, t0),
@@ -440,7 +440,7 @@ pub fn assess_with(
         force_band_n: fband,
         force_std_n: fstd,
         supply_flow_m3_s: q_s,
-        return_flow_m3_s: st(&ret).0,
+        return_flow_m3_s: q_r,
         receiver_a_flow_m3_s: qa_m,
         receiver_b_flow_m3_s: st(&qb).0,
         recovery_1: qa_m / q_s,

@@ -365,7 +365,6 @@ pub fn run(a: &Args) -> Result<()> {
         } => {
             let p = common.params()?;
             let s = cfd.settings()?;
-            exec.slurm()?;
             let ps: Vec<f64> = pressures.iter().map(|b| b * BAR).collect();
             let planned = sweep::plan(&p, &s, x_d, &ps, &common.out)?;
             let then = format!("`phsv cfd collect --out {}`", common.out.display());
