@@ -24,7 +24,9 @@ The test bench
 Fitting
     :func:`fit` — the models of ``phsv fit`` (the thesis's Bouc-Wen, Eqs 64-65,
     Prandtl-Ishlinskii, Preisach, rate-dependent, creep; the automatic choice by
-    default) fitted to a measured loop, as the CLI fits it; :func:`fit_models`.
+    default) fitted to a measured loop, as the CLI fits it; :func:`fit_models`;
+    :func:`compensate` — the fitted model inverted, a feed-forward compensator
+    (``fit(..., inverse=True)``, ``phsv fit --inverse``).
 
 Design
     :func:`tradeoff_grid` (Figs 5.2-5.5, Eqs 138, 140) in this process, :func:`sweep`
@@ -55,6 +57,7 @@ from ._phsv import (
     __version__,
     bode,
     calibrate,
+    compensate,
     datasheet,
     fit,
     fit_models,
@@ -78,6 +81,7 @@ __all__ = [
     "bode",
     "calibrate",
     "cfd",
+    "compensate",
     "datasheet",
     "fit",
     "fit_models",

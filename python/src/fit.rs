@@ -128,8 +128,16 @@ pub fn fit_models() -> Vec<(&'static str, &'static str)> {
 /// "bouc-wen", "hysteresis.alpha": ..., "hysteresis.fitted_max_input_v": ...}``
 /// overrides for ``Params.update`` (``d_v`` is in the data's units: set
 /// ``hysteresis.d_v`` in m/V for the valve's deflector, default k1).
+///
+/// ``inverse=True`` (``phsv fit --inverse``) adds ``inverse``: the compensator (the
+/// fitted model and its input range under ``fitted`` and ``input_range``, the content of
+/// the CLI's ``inverse.json``, for ``phsv.compensate``), checked on the validation loop
+/// (on the fit loop without one; ``on`` says which): ``checks`` with ``demand_nrmse``
+/// (the demand computed from the measured output against the measured input),
+/// ``tracking_nrmse``, ``tracking_max_fraction`` and ``saturated``, and the ``demand``
+/// and ``model_output`` arrays.
 #[pyfunction]
-#[pyo3(signature = (t, u, y, model = "auto", *, remove_mean = false, max_iters = 4000, seed = 11, plays = 16, polynomial = 3, preisach_levels = 10, creep = 6, validate = None))]
+#[pyo3(signature = (t, u, y, model = "auto", *, remove_mean = false, max_iters = 4000, seed = 11, plays = 16, polynomial = 3, preisach_levels = 10, creep = 6, validate = None, inverse = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn fit<'py>(
     py: Python<'py>,
@@ -145,6 +153,7 @@ pub fn fit<'py>(
     preisach_levels: usize,
     creep: usize,
     validate: Option<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)>,
+    inverse: bool,
 ) -> Result<Bound<'py, PyDict>> {
     if max_iters == 0 {
         return Err(value("max_iters = 0: must be >= 1"));
@@ -159,6 +168,11 @@ pub fn fit<'py>(
         None => vec![],
     };
     if model == "general" {
+        if inverse {
+            return Err(value(
+                "inverse = True with model = \"general\": the benchmark oscillator has no compensator here; use one of phsv fit's models",
+            ));
+        }
         return general(py, raw, val_raw, &prep, max_iters, seed);
     }
     let k = kind(model)?;
@@ -207,6 +221,20 @@ pub fn fit<'py>(
     d.set_item("fitted_max_input", s.max_input())?;
     if let Some(sel) = &s.selection {
         d.set_item("selection", convert::serde(py, sel)?)?;
+    }
+    if inverse {
+        let inv = py.detach(|| s.inverse())?;
+        let i = PyDict::new(py);
+        i.set_item("model", inv.model.label())?;
+        i.set_item("on", inv.on)?;
+        i.set_item("input_range", (inv.range.0, inv.range.1))?;
+        i.set_item("fitted", convert::serde(py, &s.outcome.fitted)?)?;
+        i.set_item("checks", convert::serde(py, &inv.checks)?)?;
+        if let Some(c) = inv.compensations.first() {
+            i.set_item("demand", array1(py, c.demand.clone()))?;
+            i.set_item("model_output", array1(py, c.achieved.clone()))?;
+        }
+        d.set_item("inverse", i)?;
     }
     if let Some(th) = &s.thesis {
         let h = PyDict::new(py);
@@ -320,5 +348,45 @@ fn report<'py>(py: Python<'py>, r: &Report<'_>) -> Result<Bound<'py, PyDict>> {
     if let Some(v) = r.validation {
         d.set_item("validation", convert::serde(py, v)?)?;
     }
+    Ok(d)
+}
+
+/// The demand that makes a fitted model follow ``desired`` at times ``t`` [s]: the
+/// compensator of ``phsv.fit(..., inverse=True)["inverse"]`` or of a ``phsv fit
+/// --inverse`` run's ``inverse.json`` (a dict with ``fitted`` and ``input_range``),
+/// by ``phsv_fit::inverse`` (bisection on the model's own step at each sample, the demand
+/// held to the fitted input range). Returns ``demand`` and ``model_output`` arrays and
+/// ``saturated`` (samples the model cannot reach).
+#[pyfunction]
+pub fn compensate<'py>(
+    py: Python<'py>,
+    inverse: &Bound<'py, PyAny>,
+    t: &Bound<'py, PyAny>,
+    desired: &Bound<'py, PyAny>,
+) -> Result<Bound<'py, PyDict>> {
+    let get = |k: &str| {
+        inverse
+            .get_item(k)
+            .map_err(|_| value(format!("inverse: no `{k}` (give phsv.fit(..., inverse=True)[\"inverse\"] or a loaded inverse.json)")))
+    };
+    let json = py.import("json")?;
+    let text: String = json.call_method1("dumps", (get("fitted")?,))?.extract()?;
+    let fitted: phsv_fit::hysteresis::Fitted = serde_json::from_str(&text)
+        .map_err(|e| value(format!("inverse[\"fitted\"]: not a phsv fitted model: {e}")))?;
+    let range = match get("input_range")?.extract::<Vec<f64>>() {
+        Ok(v) if v.len() == 2 => (v[0], v[1]),
+        _ => {
+            return Err(value(
+                "inverse[\"input_range\"]: must be two numbers (lower, upper)",
+            ));
+        }
+    };
+    let t = convert::vector(t, "t")?;
+    let desired = convert::vector(desired, "desired")?;
+    let c = py.detach(|| phsv_fit::inverse::compensate(&fitted, &t, &desired, range))?;
+    let d = PyDict::new(py);
+    d.set_item("demand", array1(py, c.demand))?;
+    d.set_item("model_output", array1(py, c.achieved))?;
+    d.set_item("saturated", c.saturated)?;
     Ok(d)
 }

@@ -48,6 +48,7 @@ fn _phsv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(bench::calibrate, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit_models, m)?)?;
+    m.add_function(wrap_pyfunction!(fit::compensate, m)?)?;
     m.add_function(wrap_pyfunction!(grid::tradeoff_grid, m)?)?;
     m.add_function(wrap_pyfunction!(grid::grid_info, m)?)?;
     m.add_function(wrap_pyfunction!(grid::grid_row, m)?)?;

@@ -111,3 +111,58 @@ def test_fit_models_and_errors():
         y = u.copy()
         y[3] = np.nan
         phsv.fit(t, u, y)
+
+
+def test_compensator_is_phsv_fit_inverse(repo, cli, tmp_path):
+    """fit(..., inverse=True) is `phsv fit --inverse` (its checks field by field);
+    phsv.compensate on its compensator gives the same demand; and the plain-Python
+    evaluator the CLI writes beside inverse.json gives the same demand, for each model
+    family's stepping (thesis form, Prandtl-Ishlinskii with creep, Preisach, the lag)."""
+    import csv
+    import json
+    import subprocess
+    import sys
+
+    path, t, u, y = load_yan9a(repo, "Model_Vi_Do.csv")
+    vpath, vt, vu, vy = load_yan9a(repo, "Test_Vi_Do_Di.csv")
+    r = phsv.fit(t, u, y, model="thesis", validate=(vt, vu, vy), inverse=True)
+    j = cli_fit(cli, path, "--validate", vpath, "--model", "thesis", "--inverse")
+    inv = r["inverse"]
+    assert inv["on"] == "validation" and j["inverse"]["on"] == "validation"
+    for k in ["demand_rms", "demand_nrmse", "tracking_nrmse", "tracking_max_fraction", "saturated", "samples"]:
+        assert inv["checks"][0][k] == j["inverse"]["checks"][0][k], k
+    assert list(inv["input_range"]) == j["inverse"]["input_range"]
+    c = phsv.compensate(inv, vt, vy)
+    assert np.array_equal(c["demand"], inv["demand"])
+    assert np.array_equal(c["model_output"], inv["model_output"])
+    # The demand is the voltage that produced the measured displacement, to 2 % of the
+    # input range (seen 1.5 %).
+    assert np.sqrt(np.mean((c["demand"] - vu) ** 2)) / np.ptp(vu) < 0.02
+    with pytest.raises(ValueError, match="input_range"):
+        phsv.compensate({"fitted": inv["fitted"]}, vt, vy)
+    # The evaluator on a short desired trajectory (the first 300 samples).
+    desired = tmp_path / "desired.csv"
+    with open(desired, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t", "y"])
+        for a, b in zip(vt[:300], vy[:300]):
+            w.writerow([repr(float(a)), repr(float(b))])
+    for model in ["thesis", "creep", "preisach", "rate-dependent"]:
+        jm = cli_fit(cli, path, "--model", model, "--inverse")
+        files = {pathlib_name(p): p for p in jm["inverse"]["files"]}
+        spec = json.load(open(files["inverse.json"]))
+        out = subprocess.run(
+            [sys.executable, files["phsv_inverse.py"], files["inverse.json"], str(desired),
+             "--output-column", "y", "--time-column", "t"],
+            capture_output=True, text=True, check=True,
+        ).stdout.splitlines()
+        rows = list(csv.DictReader(out))
+        py = np.array([float(x["demand"]) for x in rows])
+        rs = phsv.compensate(spec, vt[:300], vy[:300])["demand"]
+        assert np.array_equal(py, rs), model
+
+
+def pathlib_name(p):
+    import pathlib
+
+    return pathlib.Path(p).name

@@ -259,3 +259,65 @@ fn bad_input_is_refused() {
             .exists()
     );
 }
+
+/// `phsv fit --inverse`: the compensator of the thesis form fitted to the yan9a
+/// identification run, checked on the tracking run: the demand it computes from the
+/// measured displacement is within 2 % of the input range of the voltage that produced it
+/// (seen 1.5 %; the model's own validation error is 2.1 % of the output range), the model
+/// tracks with it, and every file is written; without `--validate` it is checked on the
+/// fit file and says so.
+#[test]
+fn fit_inverse_compensator() {
+    let d = tempfile::tempdir().unwrap();
+    let a = yan9a("Model_Vi_Do.csv");
+    let b = yan9a("Test_Vi_Do_Di.csv");
+    let cols = [
+        "--input-column",
+        "control_input_V",
+        "--output-column",
+        "cap_sensor_displacement_um_offset",
+        "--model",
+        "thesis",
+        "--inverse",
+        "--json",
+    ];
+    let mut args = vec![
+        "fit",
+        a.to_str().unwrap(),
+        "--validate",
+        b.to_str().unwrap(),
+    ];
+    args.extend(cols);
+    args.extend(["--out", "inv"]);
+    let v = json(&args, d.path());
+    let inv = &v["inverse"];
+    assert_eq!(inv["model"], "thesis");
+    assert_eq!(inv["on"], "validation");
+    let c = &inv["checks"][0];
+    let demand = c["demand_nrmse"].as_f64().unwrap();
+    assert!(demand > 0.0 && demand < 0.02, "{c}");
+    assert!(c["tracking_nrmse"].as_f64().unwrap() < 1e-6, "{c}");
+    assert_eq!(c["saturated"], 0);
+    assert_eq!(inv["input_range"][0].as_f64(), Some(0.0));
+    assert_eq!(inv["input_range"][1].as_f64(), Some(3.6));
+    for f in [
+        "inverse.json",
+        "phsv_inverse.py",
+        "inverse-data.csv",
+        "inverse.h5",
+        "fit-inverse.svg",
+    ] {
+        assert!(d.path().join("inv").join(f).is_file(), "{f}");
+    }
+    let model: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path().join("inv/inverse.json")).unwrap())
+            .unwrap();
+    assert!(model["fitted"]["Thesis"]["d_v"].is_number(), "{model}");
+    assert_eq!(model["evaluator"], "phsv_inverse.py");
+    // Without a validation file: checked on the fit data, not a prediction.
+    let mut args = vec!["fit", a.to_str().unwrap()];
+    args.extend(cols);
+    args.extend(["--out", "inv-fit"]);
+    let v = json(&args, d.path());
+    assert_eq!(v["inverse"]["on"], "fit");
+}

@@ -70,6 +70,28 @@ fn full(c: &mut Criterion) {
             black_box(select(std::slice::from_ref(&long), &Kind::CANDIDATES, &s, &|_| {}).unwrap())
         })
     });
+    // The compensator of each model on the last 10 000 of those samples (the largest
+    // loops): 60 bisection steps a sample at most, each a trial step of the model's
+    // memory.
+    let n = long.input.len();
+    let short = long.slice(n - 10_000, n);
+    let range = long.input_range();
+    for k in [Kind::Thesis, Kind::PrandtlIshlinskii, Kind::Preisach] {
+        let o = fit_kind(k, std::slice::from_ref(&long), &s).unwrap();
+        let c = phsv_fit::inverse::check(&o.fitted, &short, range)
+            .unwrap()
+            .0;
+        eprintln!(
+            "inverse_10k_{}: {} samples, demand nrmse {:.3e}, {} saturated",
+            k.label(),
+            c.samples,
+            c.demand_nrmse,
+            c.saturated
+        );
+        g.bench_function(format!("inverse_10k_{}", k.label()), |b| {
+            b.iter(|| black_box(phsv_fit::inverse::check(&o.fitted, &short, range).unwrap()))
+        });
+    }
     g.finish();
 }
 

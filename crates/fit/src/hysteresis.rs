@@ -150,6 +150,10 @@ pub struct Outcome {
     /// operator models' weights are non-negative by construction and a zero weight is
     /// not listed).
     pub at_bounds: Vec<String>,
+    /// Independent parameter combinations the fit data determine (the operator models:
+    /// the numerical rank of their design; `None` for the Bouc–Wen form, whose
+    /// determined combinations are in `combinations`).
+    pub determined: Option<usize>,
 }
 
 fn input_range(loops: &[Loop]) -> (f64, f64) {
@@ -186,18 +190,14 @@ pub fn fit_kind(kind: Kind, loops: &[Loop], s: &Settings) -> Result<Outcome, Fit
                 seconds: 0.0,
                 notes: r.notes,
                 at_bounds: r.at_bounds,
+                determined: None,
             }
         }
         Kind::PrandtlIshlinskii | Kind::Preisach | Kind::RateDependent | Kind::Creep => {
             let w = match kind {
                 Kind::PrandtlIshlinskii => weights::fit_rate_independent(pi(), loops)?,
-                Kind::Preisach => weights::fit_rate_independent(
-                    Basis::preisach(lo, hi, s.preisach_levels),
-                    loops,
-                )?,
-                Kind::Creep => {
-                    weights::fit_linear(pi(), weights::creep_times(loops, s.creep), loops)?
-                }
+                Kind::Preisach => weights::fit_preisach(lo, hi, s.preisach_levels, loops)?,
+                Kind::Creep => weights::fit_creep(pi(), s.creep, loops)?,
                 _ => weights::fit_lagged(pi(), loops, s.seed)?,
             };
             let f = Fitted::Operators(w.model.clone());
@@ -219,6 +219,7 @@ pub fn fit_kind(kind: Kind, loops: &[Loop], s: &Settings) -> Result<Outcome, Fit
                 seconds: 0.0,
                 notes: w.notes,
                 at_bounds: vec![],
+                determined: Some(w.determined),
             }
         }
     };
@@ -254,6 +255,8 @@ pub struct Score {
     pub nrmse: Option<f64>,
     /// Fitted parameters (the `k` of the criterion).
     pub parameters: usize,
+    /// Parameter combinations the fit data determine, where known.
+    pub determined: Option<usize>,
     /// Corrected Akaike criterion on the fit residual (lower is better), if the fit
     /// succeeded.
     pub aicc: Option<f64>,
@@ -370,6 +373,7 @@ pub fn select(
                 kind: o.kind,
                 nrmse: mean.is_finite().then_some(mean),
                 parameters: o.values.len(),
+                determined: o.determined,
                 aicc: ic.filter(|_| mean.is_finite()),
                 error: if !mean.is_finite() {
                     Some("non-finite prediction".to_string())
@@ -389,6 +393,7 @@ pub fn select(
         kind,
         nrmse: None,
         parameters: 0,
+        determined: None,
         aicc: None,
         error: Some(e),
         seconds,

@@ -20,7 +20,9 @@
 //! * [`fitter`]: output-error least squares for the Bouc–Wen forms — particle swarm,
 //!   then Levenberg–Marquardt — with covariance and identifiable combinations
 //!   ([`covariance`]); [`hysteresis`]: every model kind fitted alike and the automatic
-//!   choice between them, on the fit data alone (corrected Akaike criterion).
+//!   choice between them, on the fit data alone (corrected Akaike criterion);
+//!   [`inverse`]: the fitted model inverted sample by sample, a feed-forward compensator,
+//!   and its quality on measured loops.
 //!
 //! ```
 //! use phsv_fit::hysteresis::{Kind, Settings, fit_kind};
@@ -39,6 +41,7 @@ pub mod dynamics;
 pub mod fitter;
 pub mod general;
 pub mod hysteresis;
+pub mod inverse;
 pub mod law;
 mod levenberg;
 pub mod linear;

@@ -14,6 +14,13 @@
 //! cells of a coarse `K × K` triangular grid; each cell's column is the mean state of its
 //! relays (a density uniform within the cell), with a non-negative weight. Plus a free
 //! linear term and the offset. The relays with `a = b` are the reversible part.
+//! Beyond the grid the model has a defined, reversible extension: above its top the
+//! relays of the top coarse row continue at that row's density (each top-row cell's
+//! column grows past +1 with the slope it had at the edge on the ascending major
+//! branch), below its bottom the bottom column's likewise; so the output leaves the
+//! fitted range along the major loop's edge slopes instead of flattening to the linear
+//! term alone. Inside the grid nothing changes. The grid spans the fit data's input
+//! range; predictions beyond it are extrapolations, and are reported as such.
 //!
 //! Both start from the state an input resting at `v(0)` after a decaying oscillation
 //! would leave (plays at `v(0)`; relays up where `a + b < 2 v(0)`), the counterpart of
@@ -241,6 +248,24 @@ impl Basis {
                         row[ci * (ci + 1) / 2 + cj] /= count as f64;
                     }
                 }
+                // Beyond the grid (module docs): the top row's relays continue at their
+                // level's density above `upper`, the bottom column's below `lower`, so
+                // each such cell's column keeps the slope it had at the edge on the major
+                // branch (2/c off the diagonal, 4/c on it, c the coarse cell width).
+                let c = h * s as f64;
+                let (lower, upper) = (lo, lo + h * nf as f64);
+                if v > upper {
+                    let top = (k - 1) * k / 2;
+                    for cj in 0..k {
+                        let slope = if cj == k - 1 { 4.0 } else { 2.0 } / c;
+                        row[top + cj] += slope * (v - upper);
+                    }
+                } else if v < lower {
+                    for ci in 0..k {
+                        let slope = if ci == 0 { 4.0 } else { 2.0 } / c;
+                        row[ci * (ci + 1) / 2] -= slope * (lower - v);
+                    }
+                }
                 row[cells] = v;
                 row[cells + 1] = 1.0;
             }
@@ -286,6 +311,55 @@ mod tests {
                 assert!((p - q).abs() < 1e-12, "{b:?}");
             }
         }
+    }
+
+    /// Beyond the grid, a Preisach output continues at the density of its edge row
+    /// (column): its slope outside is `2/c` times the top row's off-diagonal weights plus
+    /// `4/c` times its diagonal one, plus the linear term, close to the slope over the
+    /// last fine relay inside (the diagonal cell's last fine row holds `s` of its
+    /// `s(s+1)/2` relays: 8/9 of the continuum edge value at 8 relays a level); inside
+    /// the grid the columns stay in [−1, 1]; the extension is reversible.
+    #[test]
+    fn preisach_extends_at_the_edge_density() {
+        let b = Basis::preisach(0.0, 1.0, 4);
+        let (m, k, c) = (b.columns(), 4usize, 0.25);
+        let w: Vec<f64> = (0..m).map(|j| 0.1 + 0.07 * (j % 5) as f64).collect();
+        let out = |v: &[f64]| -> Vec<f64> {
+            rows(&b, v)
+                .iter()
+                .map(|r| r.iter().zip(&w).map(|(a, x)| a * x).sum())
+                .collect()
+        };
+        let top = (k - 1) * k / 2;
+        let linear = w[m - 2];
+        let expect_up = (0..k)
+            .map(|j| w[top + j] * if j == k - 1 { 4.0 } else { 2.0 } / c)
+            .sum::<f64>()
+            + linear;
+        let h = c / 8.0;
+        let up = out(&[0.0, 1.0 - h, 1.0, 1.2]);
+        let outside = (up[3] - up[2]) / 0.2;
+        assert!(
+            (outside - expect_up).abs() < 1e-7 * expect_up,
+            "{outside} vs {expect_up}"
+        );
+        let inside = (up[2] - up[1]) / h;
+        assert!(
+            (inside - outside).abs() < 0.12 * outside,
+            "{inside} vs {outside}"
+        );
+        let expect_dn = (0..k)
+            .map(|i| w[i * (i + 1) / 2] * if i == 0 { 4.0 } else { 2.0 } / c)
+            .sum::<f64>()
+            + linear;
+        let dn = out(&[1.0, 0.0, -0.3]);
+        let outside = (dn[1] - dn[2]) / 0.3;
+        assert!(
+            (outside - expect_dn).abs() < 1e-7 * expect_dn,
+            "{outside} vs {expect_dn}"
+        );
+        let rev = out(&[0.0, 1.0, 1.5, 1.0]);
+        assert!((rev[1] - rev[3]).abs() < 1e-12);
     }
 
     /// A play of threshold 0 is the input; a Preisach cell's mean state lies in [−1, 1]

@@ -8,6 +8,7 @@ use crate::FitError;
 use crate::data::{self, ColumnRequest, Columns, Loop, Preprocess};
 use crate::fitter::LoopFit;
 use crate::hysteresis::{self, Kind, Outcome, Selection, Settings};
+use crate::inverse;
 use crate::preprocess::Applied;
 use crate::thesis::Thesis;
 use phsv_params::display::Num;
@@ -123,6 +124,23 @@ pub struct Study {
     /// A straight line `y = a V + b` fitted to the same data: fit and validation errors.
     pub straight_line: (Vec<LoopFit>, Vec<LoopFit>),
     /// Wall time of the fitting, s.
+    pub seconds: f64,
+}
+
+/// The compensator of a [`Study`] and its quality ([`Study::inverse`]).
+#[derive(Debug, Clone)]
+pub struct InverseStudy {
+    /// The model inverted.
+    pub model: Kind,
+    /// The input range the compensator's demand is held to (the fit data's), input units.
+    pub range: (f64, f64),
+    /// Which loops it was checked on: `"validation"` (a prediction) or `"fit"`.
+    pub on: &'static str,
+    /// Its quality on each of them.
+    pub checks: Vec<inverse::Check>,
+    /// Its demand and the model's output on each of them.
+    pub compensations: Vec<inverse::Compensation>,
+    /// Wall time, s.
     pub seconds: f64,
 }
 
@@ -312,6 +330,45 @@ impl Study {
             t.gamma,
             self.max_input()
         ))
+    }
+
+    /// The input range of the fit loops (after pre-processing): what the model was
+    /// fitted on, and what its compensator may demand.
+    pub fn input_range(&self) -> (f64, f64) {
+        self.fit
+            .iter()
+            .map(Loop::input_range)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
+                (a.min(c), b.max(d))
+            })
+    }
+
+    /// The fitted model inverted as a feed-forward compensator ([`crate::inverse`]),
+    /// checked on each validation loop, or on the fit loops when there are none (then
+    /// it is no prediction, and `on` says so).
+    pub fn inverse(&self) -> Result<InverseStudy, FitError> {
+        let t0 = std::time::Instant::now();
+        let range = self.input_range();
+        let (on, loops) = if self.validation.is_empty() {
+            ("fit", &self.fit)
+        } else {
+            ("validation", &self.validation)
+        };
+        let mut checks = vec![];
+        let mut compensations = vec![];
+        for l in loops {
+            let (c, comp) = inverse::check(&self.outcome.fitted, l, range)?;
+            checks.push(c);
+            compensations.push(comp);
+        }
+        Ok(InverseStudy {
+            model: self.outcome.kind,
+            range,
+            on,
+            checks,
+            compensations,
+            seconds: t0.elapsed().as_secs_f64(),
+        })
     }
 
     /// The largest input magnitude of the fit loops (after pre-processing), in the

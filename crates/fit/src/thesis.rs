@@ -61,58 +61,64 @@ impl Thesis {
 
     /// The hysteresis state over an input sequence, from `n = 0`.
     pub fn hysteresis(&self, v: &[f64]) -> Vec<f64> {
-        let law = self.law();
-        let mut n = 0.0f64;
         let mut out = Vec::with_capacity(v.len());
         if v.is_empty() {
             return out;
         }
-        out.push(0.0);
+        let mut n = 0.0f64;
+        out.push(n);
         for w in v.windows(2) {
-            let mut dv = w[1] - w[0];
-            let s = dv.signum();
-            // Integrate dn/dV = a − b n exactly, splitting where n crosses zero.
-            for _ in 0..3 {
-                if dv == 0.0 {
-                    break;
-                }
-                let (a, _) = law.branch(s, 0.0);
-                let sn = if n > 0.0 {
-                    1.0
-                } else if n < 0.0 {
-                    -1.0
-                } else {
-                    (a * s).signum()
-                };
-                let (a, b) = law.branch(s, sn);
-                // n(dV) = a/b + (n0 − a/b) exp(−b dV), or n0 + a dV when b = 0.
-                let next = |d: f64| {
-                    if b.abs() < 1e-300 {
-                        n + a * d
-                    } else {
-                        a / b + (n - a / b) * (-b * d).exp()
-                    }
-                };
-                let n1 = next(dv);
-                if n != 0.0 && n1.signum() != n.signum() {
-                    // Crossing: n(d*) = 0 → d* = ln((n0 − a/b)/(−a/b)) / b, or −n0/a.
-                    let d = if b.abs() < 1e-300 {
-                        -n / a
-                    } else {
-                        ((n - a / b) / (-a / b)).ln() / b
-                    };
-                    if d.is_finite() && d.abs() < dv.abs() && d * dv > 0.0 {
-                        n = 0.0;
-                        dv -= d;
-                        continue;
-                    }
-                }
-                n = n1;
-                break;
-            }
+            n = self.step(n, w[0], w[1]);
             out.push(n);
         }
         out
+    }
+
+    /// The hysteresis state after the input moves linearly from `v0` to `v1`, from
+    /// state `n` (exact, split where `n` changes sign).
+    pub fn step(&self, mut n: f64, v0: f64, v1: f64) -> f64 {
+        let law = self.law();
+        let mut dv = v1 - v0;
+        let s = dv.signum();
+        // Integrate dn/dV = a − b n exactly, splitting where n crosses zero.
+        for _ in 0..3 {
+            if dv == 0.0 {
+                break;
+            }
+            let (a, _) = law.branch(s, 0.0);
+            let sn = if n > 0.0 {
+                1.0
+            } else if n < 0.0 {
+                -1.0
+            } else {
+                (a * s).signum()
+            };
+            let (a, b) = law.branch(s, sn);
+            // n(dV) = a/b + (n0 − a/b) exp(−b dV), or n0 + a dV when b = 0.
+            let next = |d: f64| {
+                if b.abs() < 1e-300 {
+                    n + a * d
+                } else {
+                    a / b + (n - a / b) * (-b * d).exp()
+                }
+            };
+            let n1 = next(dv);
+            if n != 0.0 && n1.signum() != n.signum() {
+                // Crossing: n(d*) = 0 → d* = ln((n0 − a/b)/(−a/b)) / b, or −n0/a.
+                let d = if b.abs() < 1e-300 {
+                    -n / a
+                } else {
+                    ((n - a / b) / (-a / b)).ln() / b
+                };
+                if d.is_finite() && d.abs() < dv.abs() && d * dv > 0.0 {
+                    n = 0.0;
+                    dv -= d;
+                    continue;
+                }
+            }
+            return n1;
+        }
+        n
     }
 
     /// Output `y = d_v V − n + y0` over an input sequence.

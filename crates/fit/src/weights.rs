@@ -13,7 +13,7 @@ use crate::covariance::{Uncertainty, uncertainty};
 use crate::data::Loop;
 use crate::dynamics::lag_step;
 use crate::linear::{Accumulator, Reduced, Solution, solve};
-use crate::operators::Basis;
+use crate::operators::{Basis, State};
 use crate::optim::{self, Bounds, Levenberg, Swarm};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -69,39 +69,74 @@ impl Layout {
 
     /// Stream the (filtered) feature rows of a loop.
     fn rows(&self, tau: Option<f64>, l: &Loop, mut f: impl FnMut(usize, &[f64])) {
-        let mb = self.basis.columns();
-        let m = self.columns();
-        let mut state = self.basis.start(l.input[0]);
-        let mut braw = vec![0.0; mb];
-        let mut raw = vec![0.0; m];
-        let mut prev = vec![0.0; m];
-        let mut out = vec![0.0; m];
-        let mut creep: Vec<f64> = vec![l.input[0]; self.creep.len()];
+        let mut st = RowStepper::new(self, tau, l.input[0]);
         for k in 0..l.input.len() {
-            self.basis.step(&mut state, l.input[k], &mut braw);
-            raw[..mb - 1].copy_from_slice(&braw[..mb - 1]);
-            if k > 0 {
-                let h = l.t[k] - l.t[k - 1];
-                for (c, &tc) in creep.iter_mut().zip(&self.creep) {
-                    *c = lag_step(tc, h, *c, l.input[k - 1], l.input[k]);
-                }
-            }
-            raw[mb - 1..m - 1].copy_from_slice(&creep);
-            raw[m - 1] = braw[mb - 1];
-            match tau {
-                Some(tau) if k > 0 => {
-                    let h = l.t[k] - l.t[k - 1];
-                    // The offset (last column) is not filtered.
-                    for j in 0..m - 1 {
-                        out[j] = lag_step(tau, h, out[j], prev[j], raw[j]);
-                    }
-                    out[m - 1] = raw[m - 1];
-                }
-                _ => out.copy_from_slice(&raw),
-            }
-            prev.copy_from_slice(&raw);
-            f(k, &out);
+            f(k, st.step(l.t[k], l.input[k]));
         }
+    }
+}
+
+/// The feature rows of a layout sample by sample, with the operators', creep lags' and
+/// output lag's memory: the one stepping rule of fitting, prediction and inversion
+/// ([`crate::inverse`]). Cloning it is a trial step that leaves the original unchanged.
+#[derive(Debug, Clone)]
+pub struct RowStepper<'a> {
+    lay: &'a Layout,
+    tau: Option<f64>,
+    state: State,
+    braw: Vec<f64>,
+    raw: Vec<f64>,
+    prev: Vec<f64>,
+    out: Vec<f64>,
+    creep: Vec<f64>,
+    last: Option<(f64, f64)>,
+}
+
+impl<'a> RowStepper<'a> {
+    /// At rest at input `v0` ([`Basis::start`]; creep lags settled at `v0`).
+    pub fn new(lay: &'a Layout, tau: Option<f64>, v0: f64) -> Self {
+        let (mb, m) = (lay.basis.columns(), lay.columns());
+        Self {
+            lay,
+            tau,
+            state: lay.basis.start(v0),
+            braw: vec![0.0; mb],
+            raw: vec![0.0; m],
+            prev: vec![0.0; m],
+            out: vec![0.0; m],
+            creep: vec![v0; lay.creep.len()],
+            last: None,
+        }
+    }
+
+    /// The row at time `t` and input `v` (the next sample).
+    pub fn step(&mut self, t: f64, v: f64) -> &[f64] {
+        let mb = self.braw.len();
+        let m = self.raw.len();
+        self.lay.basis.step(&mut self.state, v, &mut self.braw);
+        self.raw[..mb - 1].copy_from_slice(&self.braw[..mb - 1]);
+        if let Some((t0, v0)) = self.last {
+            let h = t - t0;
+            for (c, &tc) in self.creep.iter_mut().zip(&self.lay.creep) {
+                *c = lag_step(tc, h, *c, v0, v);
+            }
+        }
+        self.raw[mb - 1..m - 1].copy_from_slice(&self.creep);
+        self.raw[m - 1] = self.braw[mb - 1];
+        match (self.tau, self.last) {
+            (Some(tau), Some((t0, _))) => {
+                let h = t - t0;
+                // The offset (last column) is not filtered.
+                for j in 0..m - 1 {
+                    self.out[j] = lag_step(tau, h, self.out[j], self.prev[j], self.raw[j]);
+                }
+                self.out[m - 1] = self.raw[m - 1];
+            }
+            _ => self.out.copy_from_slice(&self.raw),
+        }
+        self.prev.copy_from_slice(&self.raw);
+        self.last = Some((t, v));
+        &self.out
     }
 }
 
@@ -149,6 +184,8 @@ fn loop_weight(l: &Loop, count: usize) -> f64 {
 /// The bounded solution on these loops: weights, residual sum of squares, the reduced
 /// problem (for the covariance) and which weights are free.
 struct Solved {
+    /// Weights the fit data determine (numerical rank of the column-scaled design).
+    determined: usize,
     weights: Vec<f64>,
     sign: f64,
     rss: f64,
@@ -198,6 +235,7 @@ fn solve_weights(lay: &Layout, tau: Option<f64>, sign: Option<f64>, loops: &[Loo
         1.0
     };
     Solved {
+        determined: determined(&red),
         sign,
         weights: best.x,
         rss: best.rss,
@@ -206,9 +244,35 @@ fn solve_weights(lay: &Layout, tau: Option<f64>, sign: Option<f64>, loops: &[Loo
     }
 }
 
+/// Relative singular value below which a direction of the column-scaled design counts
+/// as not determined by the data (its weight combination's variance would be amplified
+/// by more than 1e8 over the best determined one).
+pub const DETERMINED_TOLERANCE: f64 = 1e-4;
+
+/// The numerical rank of the design with unit-norm columns: how many independent weight
+/// combinations the data determine. Columns the data never move (a relay cell the input
+/// never switched on its own) leave it below the column count.
+fn determined(red: &Reduced) -> usize {
+    let mut r = red.r.clone();
+    for j in 0..r.ncols() {
+        let n = r.column(j).norm();
+        if n > 0.0 {
+            r.column_mut(j).scale_mut(1.0 / n);
+        }
+    }
+    let sv = r.singular_values();
+    let top = sv.max();
+    sv.iter()
+        .filter(|&&x| x > DETERMINED_TOLERANCE * top)
+        .count()
+}
+
 /// Outcome of a linear-in-weights fit.
 #[derive(Debug, Clone)]
 pub struct WeightFit {
+    /// Independent weight combinations the fit data determine (the numerical rank of the
+    /// design, at most the number of weights).
+    pub determined: usize,
     /// The model.
     pub model: WeightedOperators,
     /// Standard errors and combinations (over the weights not on their bound; `tau_s`
@@ -268,6 +332,81 @@ pub fn fit_rate_independent(basis: Basis, loops: &[Loop]) -> Result<WeightFit, F
     fit_linear(basis, vec![], loops)
 }
 
+/// Fit a Preisach model over `[lo, hi]` on the finest grid of at most `max_levels`
+/// coarse levels whose every weight the fit data determine (the design's numerical rank
+/// equals its column count, [`DETERMINED_TOLERANCE`]). A loop that only runs the major
+/// loop switches the relays of a cell's interior together, so a fine grid there is not
+/// identified: its interior density would be whatever the solver's minimum-norm choice
+/// makes it, and minor loops or a rest inside the range would be predicted from that.
+/// Coarsening until the data determine every cell keeps the prediction a consequence of
+/// the data. The search goes down from `max_levels`; at 2 levels it stops either way
+/// (and says so).
+pub fn fit_preisach(
+    lo: f64,
+    hi: f64,
+    max_levels: usize,
+    loops: &[Loop],
+) -> Result<WeightFit, FitError> {
+    let max_levels = max_levels.max(2);
+    let mut tried = vec![];
+    let mut k = max_levels;
+    loop {
+        let basis = Basis::preisach(lo, hi, k);
+        let m = basis.columns();
+        let mut w = fit_rate_independent(basis, loops)?;
+        let full = w.determined == m;
+        tried.push(format!("{k}: {} of {m}", w.determined));
+        if full || k == 2 {
+            w.notes.push(if k == max_levels {
+                format!(
+                    "Preisach grid of {k} levels: all {m} weights determined by the fit data"
+                )
+            } else if full {
+                format!(
+                    "Preisach grid of {k} levels, the finest up to {max_levels} whose weights the fit data all determine (levels: determined of weights {})",
+                    tried.join(", ")
+                )
+            } else {
+                format!(
+                    "Preisach grid of 2 levels, {} of its {m} weights determined: the fit data do not identify even the coarsest grid (levels: determined of weights {})",
+                    w.determined,
+                    tried.join(", ")
+                )
+            });
+            return Ok(w);
+        }
+        k -= 1;
+    }
+}
+
+/// Fit `basis` with the most creep operators, up to `max_count`, whose weights the fit
+/// data all determine (as [`fit_preisach`] coarsens its grid): on a record without long
+/// rests or slow drifts the slowest lags are constant to within the offset, and their
+/// weights would otherwise be set by the solver's minimum-norm choice and extrapolate
+/// from it. Down to one operator; at one it stops either way (and says so).
+pub fn fit_creep(basis: Basis, max_count: usize, loops: &[Loop]) -> Result<WeightFit, FitError> {
+    let max_count = max_count.max(1);
+    let mut tried = vec![];
+    let mut k = max_count;
+    loop {
+        let mut w = fit_linear(basis.clone(), creep_times(loops, k), loops)?;
+        let m = w.model.weights.len();
+        let full = w.determined == m;
+        tried.push(format!("{k}: {} of {m}", w.determined));
+        if full || k == 1 {
+            if k < max_count {
+                w.notes.push(format!(
+                    "{k} creep operators, the most up to {max_count} whose weights the fit data {} (operators: determined of weights {})",
+                    if full { "all determine" } else { "determine best; not all are" },
+                    tried.join(", ")
+                ));
+            }
+            return Ok(w);
+        }
+        k -= 1;
+    }
+}
+
 /// Fit the weights of `basis` and of creep operators with time constants `creep`.
 pub fn fit_linear(basis: Basis, creep: Vec<f64>, loops: &[Loop]) -> Result<WeightFit, FitError> {
     let lay = Layout { basis, creep };
@@ -276,6 +415,7 @@ pub fn fit_linear(basis: Basis, creep: Vec<f64>, loops: &[Loop]) -> Result<Weigh
     let unc = weight_uncertainty(&lay, None, &s);
     let bound = s.weights.len() - s.free.len();
     Ok(WeightFit {
+        determined: s.determined,
         notes: vec![format!(
             "bounded linear least squares on all {} samples: {} weights, {bound} on their bound (0){}",
             s.reduced.rows,
@@ -410,6 +550,8 @@ pub fn fit_lagged(basis: Basis, loops: &[Loop], seed: u64) -> Result<WeightFit, 
         f64::INFINITY
     };
     Ok(WeightFit {
+        // The weights', and the lag's where the profiled cost is curved in it.
+        determined: s.determined + usize::from(curv > 0.0),
         notes: vec![
             format!(
                 "lag time constant by variable projection: swarm on every {every}th sample, then Levenberg–Marquardt on all {total} samples ({} iterations); weights by bounded linear least squares at each trial",

@@ -199,3 +199,161 @@ pub fn write_outputs(
     write(&h5p, &h5.to_bytes()?)?;
     Ok((figures, vec![csv, h5p]))
 }
+
+/// The compensator's evaluator, written beside `inverse.json`: plain Python, no
+/// dependencies, the stepping and bisection rule of `phsv_fit::inverse`.
+pub const INVERSE_EVALUATOR: &str = include_str!("../assets/phsv_inverse.py");
+
+/// The rule of the compensator, as `inverse.json` and `fit-report.json` state it.
+pub const INVERSE_RULE: &str = "at each sample the demand is solved from the desired output by bisection on the fitted model's own step (its memory advanced with the demand found), over the input range the model was fitted on; a desired output out of reach inside that range gets the range's nearer end and is counted as saturated. Checked on each validation file (on the fit files when there are none: then not a prediction): demand_nrmse is the demand computed from the measured output against the measured input, over the input's range; tracking_nrmse and tracking_max_fraction are the model driven by that demand against the desired output, over its range";
+
+/// Write the compensator of `s` (`inverse.json`, its evaluator `phsv_inverse.py`,
+/// `inverse-data.csv`, `inverse.h5`, `fit-inverse.svg`) into `out`; returns the
+/// `inverse` section of `fit-report.json`.
+pub fn write_inverse(
+    inv: &phsv_fit::study::InverseStudy,
+    s: &Study,
+    req: &Request,
+    out: &Path,
+) -> Result<Value, ReportError> {
+    let write = |p: &Path, b: &[u8]| phsv_io::atomic::write(p, b);
+    let loops = if inv.on == "validation" {
+        &s.validation
+    } else {
+        &s.fit
+    };
+    let paths = if inv.on == "validation" {
+        &req.validate
+    } else {
+        &req.data
+    };
+    let model = json!({
+        "format": "phsv-inverse/1",
+        "model": inv.model.label(),
+        "input_column": s.columns.input,
+        "output_column": s.columns.output,
+        "input_range": [inv.range.0, inv.range.1],
+        "rule": INVERSE_RULE,
+        "evaluator": "phsv_inverse.py",
+        "fitted": s.outcome.fitted,
+    });
+    let jp = out.join("inverse.json");
+    write(&jp, serde_json::to_string_pretty(&model)?.as_bytes())?;
+    let py = out.join("phsv_inverse.py");
+    write(&py, INVERSE_EVALUATOR.as_bytes())?;
+    let (mut idx, mut t, mut desired, mut demand, mut input, mut achieved) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let mut h5 = phsv_io::h5::Writer::new();
+    for (k, (l, c)) in loops.iter().zip(&inv.compensations).enumerate() {
+        idx.extend(std::iter::repeat_n(k as f64, l.t.len()));
+        t.extend_from_slice(&l.t);
+        desired.extend_from_slice(&l.output);
+        demand.extend_from_slice(&c.demand);
+        input.extend_from_slice(&l.input);
+        achieved.extend_from_slice(&c.achieved);
+        let g = format!("inverse/{k}");
+        h5.vector(&format!("{g}/t"), &l.t, "s")
+            .vector(&format!("{g}/desired_output"), &l.output, "output units")
+            .vector(&format!("{g}/demand"), &c.demand, "input units")
+            .vector(&format!("{g}/measured_input"), &l.input, "input units")
+            .vector(&format!("{g}/model_output"), &c.achieved, "output units");
+    }
+    let csv = out.join("inverse-data.csv");
+    write(
+        &csv,
+        phsv_io::csv_table::format(
+            &[
+                "loop",
+                "t_s",
+                "desired_output",
+                "demand",
+                "measured_input",
+                "model_output",
+            ],
+            &[&idx, &t, &desired, &demand, &input, &achieved],
+        )
+        .as_bytes(),
+    )?;
+    let h5p = out.join("inverse.h5");
+    write(&h5p, &h5.to_bytes()?)?;
+    let mut figures = vec![];
+    if let (Some(l), Some(c), Some(ck)) =
+        (loops.first(), inv.compensations.first(), inv.checks.first())
+    {
+        let pts = |v: &[f64]| {
+            thin(
+                &l.t.iter()
+                    .copied()
+                    .zip(v.iter().copied())
+                    .collect::<Vec<_>>(),
+            )
+        };
+        let fig = plot::line_chart(
+            &plot::Axes {
+                title: format!(
+                    "Compensator ({}) on {}: demand from the measured output (nrmse {:.2} %)",
+                    inv.model.label(),
+                    paths
+                        .first()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default(),
+                    100.0 * ck.demand_nrmse
+                ),
+                x_label: "t (s)".into(),
+                y_label: s.columns.input.clone(),
+                log_x: false,
+                ..Default::default()
+            },
+            &[
+                plot::Series::line("measured input", pts(&l.input)),
+                plot::Series::dashed("compensator's demand", pts(&c.demand)),
+            ],
+        )?;
+        let fp = out.join("fit-inverse.svg");
+        write(&fp, fig.as_bytes())?;
+        figures.push(fp);
+    }
+    Ok(json!({
+        "warnings": inverse_warnings(inv, s),
+        "model": inv.model.label(),
+        "on": inv.on,
+        "input_range": [inv.range.0, inv.range.1],
+        "rule": INVERSE_RULE,
+        "checks": paths.iter().zip(&inv.checks).map(|(p, c)| json!({
+            "data": p,
+            "demand_rms": c.demand_rms,
+            "demand_nrmse": c.demand_nrmse,
+            "tracking_nrmse": c.tracking_nrmse,
+            "tracking_max_fraction": c.tracking_max_fraction,
+            "saturated": c.saturated,
+            "samples": c.samples,
+        })).collect::<Vec<_>>(),
+        "time_s": inv.seconds,
+        "files": [jp, py, csv, h5p],
+        "figures": figures,
+    }))
+}
+
+/// What a user of the compensator must know: a model with an output lag inverts to a
+/// lead (it amplifies the noise of a measured desired trajectory), and desired outputs
+/// out of the model's reach.
+pub fn inverse_warnings(inv: &phsv_fit::study::InverseStudy, s: &Study) -> Vec<String> {
+    let mut w = vec![];
+    if let phsv_fit::hysteresis::Fitted::Operators(m) = &s.outcome.fitted
+        && let Some(tau) = m.tau
+    {
+        w.push(format!(
+            "the {} model has an output lag (tau {tau:.3e} s): its inverse is a lead, which amplifies the noise of a measured desired output; give a smooth desired trajectory, or compensate with a rate-independent model (--model preisach or prandtl-ishlinskii)",
+            inv.model.label()
+        ));
+    }
+    for c in &inv.checks {
+        if c.saturated * 100 > c.samples {
+            w.push(format!(
+                "{}: {} of {} desired outputs are out of the model's reach inside the fitted input range (the demand is held at the range's end there)",
+                c.name, c.saturated, c.samples
+            ));
+        }
+    }
+    w
+}

@@ -108,6 +108,12 @@ pub struct Args {
     /// Local-stage iteration limit of the Bouc–Wen fit.
     #[arg(long, default_value_t = 4000)]
     pub max_iters: u64,
+    /// Also write the fitted model's inverse, a feed-forward compensator
+    /// (`inverse.json` + the evaluator `phsv_inverse.py`), checked on each validation
+    /// file (on the fit files without any): the demand it computes from the measured
+    /// output against the measured input, and how the model tracks with it.
+    #[arg(long)]
+    pub inverse: bool,
 }
 
 /// Split the positional files: a `.toml` one is the valve parameter file, the rest data.
@@ -183,7 +189,17 @@ pub fn run(a: &Args) -> Result<()> {
     if let Some(f) = &frag {
         write_atomic(&out.join("hysteresis.toml"), f.as_bytes())?;
     }
-    let report = phsv_report::fit::report_json(&s, &req, &figures, &data_files, frag.as_deref());
+    let mut report =
+        phsv_report::fit::report_json(&s, &req, &figures, &data_files, frag.as_deref());
+    let inverse = if a.inverse {
+        let inv = s.inverse()?;
+        let section = phsv_report::fit::write_inverse(&inv, &s, &req, out)?;
+        let _ = crate::common::warn(phsv_report::fit::inverse_warnings(&inv, &s));
+        report["inverse"] = section;
+        Some(inv)
+    } else {
+        None
+    };
     write_atomic(
         &out.join("fit-report.json"),
         serde_json::to_string_pretty(&report)?.as_bytes(),
@@ -193,6 +209,39 @@ pub fn run(a: &Args) -> Result<()> {
         return print_json(&report);
     }
     print_text(&req, &s);
+    if let Some(inv) = &inverse {
+        let paths = if inv.on == "validation" {
+            &req.validate
+        } else {
+            &req.data
+        };
+        println!(
+            "  compensator ({}, demand held to {:.4e}..{:.4e}){}:",
+            inv.model.label(),
+            inv.range.0,
+            inv.range.1,
+            if inv.on == "fit" {
+                " on the fit data (no --validate file: not a prediction)"
+            } else {
+                ""
+            }
+        );
+        for (p, c) in paths.iter().zip(&inv.checks) {
+            println!(
+                "    {}: demand from the measured output vs the measured input nrmse {:.3} %; model tracking with it nrmse {:.3} % (max {:.3} %), {} samples saturated",
+                p.display(),
+                100.0 * c.demand_nrmse,
+                100.0 * c.tracking_nrmse,
+                100.0 * c.tracking_max_fraction,
+                c.saturated
+            );
+        }
+        println!(
+            "  compensator: {} (evaluator {})",
+            out.join("inverse.json").display(),
+            out.join("phsv_inverse.py").display()
+        );
+    }
     println!(
         "wrote {} and figures, data in {}",
         out.join("fit-report.json").display(),
