@@ -156,7 +156,8 @@ pub struct Outcome {
     pub determined: Option<usize>,
 }
 
-fn input_range(loops: &[Loop]) -> (f64, f64) {
+/// The input range `(min, max)` over several loops.
+pub fn input_range(loops: &[Loop]) -> (f64, f64) {
     loops
         .iter()
         .map(Loop::input_range)

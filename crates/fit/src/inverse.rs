@@ -83,7 +83,7 @@ impl Stepper<'_> {
                     *n = model.step(*n, v0, v);
                 }
                 *last = Some(v);
-                model.d_v * v - *n + model.offset
+                model.output(v, *n)
             }
             Stepper::Operators { model, rows } => rows
                 .step(t, v)
@@ -242,15 +242,6 @@ pub struct Check {
     pub samples: usize,
 }
 
-fn range_of(v: &[f64]) -> f64 {
-    let (lo, hi) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    (hi - lo).max(f64::MIN_POSITIVE)
-}
-
 /// The compensator built from `fitted` (inputs held to `range`) run on a measured loop's
 /// output as the desired trajectory (module docs).
 pub fn check(
@@ -268,7 +259,7 @@ pub fn check(
         .sum::<f64>()
         / n)
         .sqrt();
-    let ry = range_of(&l.output);
+    let ry = l.output_range().max(f64::MIN_POSITIVE);
     let err: Vec<f64> = c
         .achieved
         .iter()
@@ -281,7 +272,10 @@ pub fn check(
         Check {
             name: l.name.clone(),
             demand_rms,
-            demand_nrmse: demand_rms / range_of(&l.input),
+            demand_nrmse: demand_rms / {
+                let (lo, hi) = l.input_range();
+                (hi - lo).max(f64::MIN_POSITIVE)
+            },
             tracking_nrmse,
             tracking_max_fraction,
             saturated: c.saturated,
@@ -391,7 +385,7 @@ mod tests {
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(worst <= fine + 1e-9, "{worst} vs {fine}");
         // The largest output jump of one relay, over the output range.
-        let ry = range_of(&l.output);
+        let ry = l.output_range().max(f64::MIN_POSITIVE);
         assert!(
             c.tracking_max_fraction < 0.05,
             "{}",

@@ -144,6 +144,26 @@ pub struct InverseStudy {
     pub seconds: f64,
 }
 
+impl InverseStudy {
+    /// The files of `req` the compensator was checked on, in the order of `checks`.
+    pub fn files<'a>(&self, req: &'a Request) -> &'a [PathBuf] {
+        if self.on == "validation" {
+            &req.validate
+        } else {
+            &req.data
+        }
+    }
+
+    /// The loops of `s` it was checked on, in the order of `checks`.
+    pub fn loops<'a>(&self, s: &'a Study) -> &'a [Loop] {
+        if self.on == "validation" {
+            &s.validation
+        } else {
+            &s.fit
+        }
+    }
+}
+
 /// The mean of some numbers (`None` for none).
 pub fn mean(v: &[f64]) -> Option<f64> {
     (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
@@ -335,12 +355,7 @@ impl Study {
     /// The input range of the fit loops (after pre-processing): what the model was
     /// fitted on, and what its compensator may demand.
     pub fn input_range(&self) -> (f64, f64) {
-        self.fit
-            .iter()
-            .map(Loop::input_range)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (c, d)| {
-                (a.min(c), b.max(d))
-            })
+        hysteresis::input_range(&self.fit)
     }
 
     /// The fitted model inverted as a feed-forward compensator ([`crate::inverse`]),

@@ -126,8 +126,13 @@ impl Thesis {
         let n = self.hysteresis(v);
         v.iter()
             .zip(n)
-            .map(|(vi, ni)| self.d_v * vi - ni + self.offset)
+            .map(|(&vi, ni)| self.output(vi, ni))
             .collect()
+    }
+
+    /// The output `y = d_v V − n + y0` at input `v` and hysteresis state `n`.
+    pub fn output(&self, v: f64, n: f64) -> f64 {
+        self.d_v * v - n + self.offset
     }
 
     /// The separable shape `q(V; beta, g)` (module docs): the hysteresis state of the

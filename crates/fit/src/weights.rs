@@ -332,43 +332,35 @@ pub fn fit_rate_independent(basis: Basis, loops: &[Loop]) -> Result<WeightFit, F
     fit_linear(basis, vec![], loops)
 }
 
-/// Fit a Preisach model over `[lo, hi]` on the finest grid of at most `max_levels`
-/// coarse levels whose every weight the fit data determine (the design's numerical rank
-/// equals its column count, [`DETERMINED_TOLERANCE`]). A loop that only runs the major
-/// loop switches the relays of a cell's interior together, so a fine grid there is not
-/// identified: its interior density would be whatever the solver's minimum-norm choice
-/// makes it, and minor loops or a rest inside the range would be predicted from that.
-/// Coarsening until the data determine every cell keeps the prediction a consequence of
-/// the data. The search goes down from `max_levels`; at 2 levels it stops either way
-/// (and says so).
-pub fn fit_preisach(
-    lo: f64,
-    hi: f64,
-    max_levels: usize,
-    loops: &[Loop],
+/// The largest size `k` in `least..=most` whose fit `fit(k)` has every weight determined
+/// by the data (the design's numerical rank equals its column count,
+/// [`DETERMINED_TOLERANCE`]), searched down from `most`; at `least` it stops either way.
+/// Its note names `what` and the sizes tried (`k: determined of weights`).
+fn finest_determined(
+    least: usize,
+    most: usize,
+    what: &str,
+    mut fit: impl FnMut(usize) -> Result<WeightFit, FitError>,
 ) -> Result<WeightFit, FitError> {
-    let max_levels = max_levels.max(2);
+    let most = most.max(least);
     let mut tried = vec![];
-    let mut k = max_levels;
+    let mut k = most;
     loop {
-        let basis = Basis::preisach(lo, hi, k);
-        let m = basis.columns();
-        let mut w = fit_rate_independent(basis, loops)?;
+        let mut w = fit(k)?;
+        let m = w.model.weights.len();
         let full = w.determined == m;
         tried.push(format!("{k}: {} of {m}", w.determined));
-        if full || k == 2 {
-            w.notes.push(if k == max_levels {
-                format!(
-                    "Preisach grid of {k} levels: all {m} weights determined by the fit data"
-                )
+        if full || k == least {
+            w.notes.push(if k == most && full {
+                format!("{what} {k}: all {m} weights determined by the fit data")
             } else if full {
                 format!(
-                    "Preisach grid of {k} levels, the finest up to {max_levels} whose weights the fit data all determine (levels: determined of weights {})",
+                    "{what} {k}, the most up to {most} whose weights the fit data all determine ({what}: determined of weights {})",
                     tried.join(", ")
                 )
             } else {
                 format!(
-                    "Preisach grid of 2 levels, {} of its {m} weights determined: the fit data do not identify even the coarsest grid (levels: determined of weights {})",
+                    "{what} {k}, {} of its {m} weights determined: the fit data do not determine even the smallest size ({what}: determined of weights {})",
                     w.determined,
                     tried.join(", ")
                 )
@@ -379,32 +371,33 @@ pub fn fit_preisach(
     }
 }
 
+/// Fit a Preisach model over `[lo, hi]` on the finest grid of at most `max_levels`
+/// coarse levels whose every weight the fit data determine ([`finest_determined`]). A
+/// loop that only runs the major loop switches the relays of a cell's interior together,
+/// so a fine grid there is not identified: its interior density would be whatever the
+/// solver's minimum-norm choice makes it, and minor loops or a rest inside the range
+/// would be predicted from that. Coarsening until the data determine every cell keeps the
+/// prediction a consequence of the data. Down to 2 levels.
+pub fn fit_preisach(
+    lo: f64,
+    hi: f64,
+    max_levels: usize,
+    loops: &[Loop],
+) -> Result<WeightFit, FitError> {
+    finest_determined(2, max_levels, "Preisach grid levels", |k| {
+        fit_rate_independent(Basis::preisach(lo, hi, k), loops)
+    })
+}
+
 /// Fit `basis` with the most creep operators, up to `max_count`, whose weights the fit
-/// data all determine (as [`fit_preisach`] coarsens its grid): on a record without long
-/// rests or slow drifts the slowest lags are constant to within the offset, and their
-/// weights would otherwise be set by the solver's minimum-norm choice and extrapolate
-/// from it. Down to one operator; at one it stops either way (and says so).
+/// data all determine ([`finest_determined`]): on a record without long rests or slow
+/// drifts the slowest lags are constant to within the offset, and their weights would
+/// otherwise be set by the solver's minimum-norm choice and extrapolate from it. Down to
+/// one operator.
 pub fn fit_creep(basis: Basis, max_count: usize, loops: &[Loop]) -> Result<WeightFit, FitError> {
-    let max_count = max_count.max(1);
-    let mut tried = vec![];
-    let mut k = max_count;
-    loop {
-        let mut w = fit_linear(basis.clone(), creep_times(loops, k), loops)?;
-        let m = w.model.weights.len();
-        let full = w.determined == m;
-        tried.push(format!("{k}: {} of {m}", w.determined));
-        if full || k == 1 {
-            if k < max_count {
-                w.notes.push(format!(
-                    "{k} creep operators, the most up to {max_count} whose weights the fit data {} (operators: determined of weights {})",
-                    if full { "all determine" } else { "determine best; not all are" },
-                    tried.join(", ")
-                ));
-            }
-            return Ok(w);
-        }
-        k -= 1;
-    }
+    finest_determined(1, max_count, "creep operators", |k| {
+        fit_linear(basis.clone(), creep_times(loops, k), loops)
+    })
 }
 
 /// Fit the weights of `basis` and of creep operators with time constants `creep`.

@@ -217,16 +217,7 @@ pub fn write_inverse(
     out: &Path,
 ) -> Result<Value, ReportError> {
     let write = |p: &Path, b: &[u8]| phsv_io::atomic::write(p, b);
-    let loops = if inv.on == "validation" {
-        &s.validation
-    } else {
-        &s.fit
-    };
-    let paths = if inv.on == "validation" {
-        &req.validate
-    } else {
-        &req.data
-    };
+    let (loops, paths) = (inv.loops(s), inv.files(req));
     let model = json!({
         "format": "phsv-inverse/1",
         "model": inv.model.label(),

@@ -210,11 +210,7 @@ pub fn run(a: &Args) -> Result<()> {
     }
     print_text(&req, &s);
     if let Some(inv) = &inverse {
-        let paths = if inv.on == "validation" {
-            &req.validate
-        } else {
-            &req.data
-        };
+        let paths = inv.files(&req);
         println!(
             "  compensator ({}, demand held to {:.4e}..{:.4e}){}:",
             inv.model.label(),
