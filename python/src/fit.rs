@@ -39,6 +39,10 @@ pub const MODELS: &[(&str, &str)] = &[
         "Prandtl-Ishlinskii with creep operators in parallel",
     ),
     (
+        "generalised-pi",
+        "generalised Prandtl-Ishlinskii: the plays on a fitted envelope of the input (asymmetric loops); not an automatic candidate",
+    ),
+    (
         "general",
         "the general Bouc-Wen oscillator (benchmark form, nu fixed at 1), Runge-Kutta; not a phsv fit model",
     ),
@@ -49,7 +53,7 @@ fn kind(model: &str) -> Result<Option<Kind>> {
     if model == "auto" {
         return Ok(None);
     }
-    Kind::CANDIDATES
+    Kind::ALL
         .iter()
         .find(|k| k.label() == model)
         .map(|k| Some(*k))

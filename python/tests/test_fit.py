@@ -96,7 +96,7 @@ def test_round_trip_params_simulate_fit():
 
 def test_fit_models_and_errors():
     names = [m[0] for m in phsv.fit_models()]
-    assert names == ["auto", "thesis", "prandtl-ishlinskii", "preisach", "rate-dependent", "creep", "general"]
+    assert names == ["auto", "thesis", "prandtl-ishlinskii", "preisach", "rate-dependent", "creep", "generalised-pi", "general"]
     t = np.linspace(0.0, 1.0, 50)
     u = np.sin(2 * np.pi * t)
     with pytest.raises(ValueError, match=r'model = "bouc": allowed models are auto, thesis, prandtl-ishlinskii'):
@@ -117,7 +117,8 @@ def test_compensator_is_phsv_fit_inverse(repo, cli, tmp_path):
     """fit(..., inverse=True) is `phsv fit --inverse` (its checks field by field);
     phsv.compensate on its compensator gives the same demand; and the plain-Python
     evaluator the CLI writes beside inverse.json gives the same demand, for each model
-    family's stepping (thesis form, Prandtl-Ishlinskii with creep, Preisach, the lag)."""
+    family's stepping (thesis form, Prandtl-Ishlinskii with creep, Preisach, the lag, the
+    generalised envelope)."""
     import csv
     import json
     import subprocess
@@ -147,7 +148,7 @@ def test_compensator_is_phsv_fit_inverse(repo, cli, tmp_path):
         w.writerow(["t", "y"])
         for a, b in zip(vt[:300], vy[:300]):
             w.writerow([repr(float(a)), repr(float(b))])
-    for model in ["thesis", "creep", "preisach", "rate-dependent"]:
+    for model in ["thesis", "creep", "preisach", "rate-dependent", "generalised-pi"]:
         jm = cli_fit(cli, path, "--model", model, "--inverse")
         files = {pathlib_name(p): p for p in jm["inverse"]["files"]}
         spec = json.load(open(files["inverse.json"]))

@@ -51,7 +51,7 @@ fn full(c: &mut Criterion) {
     // 40 000 samples at 10 kHz: nested rising triangles at 2.25 Hz.
     let long = synthetic_piezo_loop(2.25, 1);
     let s = Settings::default();
-    for k in Kind::CANDIDATES {
+    for k in Kind::ALL {
         let o = fit_kind(k, std::slice::from_ref(&long), &s).unwrap();
         eprintln!(
             "fit_40k_{}: {} samples, {} iterations, {} evaluations, nrmse {:.3e}",

@@ -8,6 +8,7 @@
 //! | `preisach` | discretised Preisach, hysteron-cell weights + linear term + offset | bounded linear least squares |
 //! | `rate-dependent` | Prandtl–Ishlinskii through a fitted first-order lag | variable projection: swarm + Levenberg–Marquardt on the lag, weights linear |
 //! | `creep` | Prandtl–Ishlinskii with creep operators (lagged inputs, log-spaced time constants) in parallel | bounded linear least squares |
+//! | `generalised-pi` | Prandtl–Ishlinskii on a fitted envelope of the input (asymmetric loops; not an automatic candidate) | variable projection: swarm + Levenberg–Marquardt on the envelope, weights linear |
 //!
 //! **Automatic choice** ([`select`]): every candidate is fitted to all the fit data and
 //! scored by the corrected Akaike criterion of its fit residual, `n ln(RSS/n) + 2k +
@@ -42,6 +43,8 @@ pub enum Kind {
     RateDependent,
     /// Prandtl–Ishlinskii with creep operators in parallel.
     Creep,
+    /// Generalised Prandtl–Ishlinskii: the plays on a fitted envelope of the input.
+    GeneralisedPi,
 }
 
 impl Kind {
@@ -54,6 +57,19 @@ impl Kind {
         Kind::Creep,
     ];
 
+    /// Every kind: the candidates, then the generalised Prandtl–Ishlinskii model, which
+    /// is fitted only when asked for (fitted to the first half of the SmartHysteresis
+    /// record it predicted the second at 7.2 %, the classical model 2.9 %: its envelope
+    /// extrapolates poorly, and the criterion on fit data cannot see it).
+    pub const ALL: [Kind; 6] = [
+        Kind::Thesis,
+        Kind::PrandtlIshlinskii,
+        Kind::Preisach,
+        Kind::RateDependent,
+        Kind::Creep,
+        Kind::GeneralisedPi,
+    ];
+
     /// The name used on the command line and in reports.
     pub fn label(&self) -> &'static str {
         match self {
@@ -62,6 +78,7 @@ impl Kind {
             Kind::Preisach => "preisach",
             Kind::RateDependent => "rate-dependent",
             Kind::Creep => "creep",
+            Kind::GeneralisedPi => "generalised-pi",
         }
     }
 }
@@ -194,11 +211,18 @@ pub fn fit_kind(kind: Kind, loops: &[Loop], s: &Settings) -> Result<Outcome, Fit
                 determined: None,
             }
         }
-        Kind::PrandtlIshlinskii | Kind::Preisach | Kind::RateDependent | Kind::Creep => {
+        Kind::PrandtlIshlinskii
+        | Kind::Preisach
+        | Kind::RateDependent
+        | Kind::Creep
+        | Kind::GeneralisedPi => {
             let w = match kind {
                 Kind::PrandtlIshlinskii => weights::fit_rate_independent(pi(), loops)?,
                 Kind::Preisach => weights::fit_preisach(lo, hi, s.preisach_levels, loops)?,
                 Kind::Creep => weights::fit_creep(pi(), s.creep, loops)?,
+                Kind::GeneralisedPi => {
+                    weights::fit_generalised(lo, hi, s.plays, s.polynomial.min(3), loops, s.seed)?
+                }
                 _ => weights::fit_lagged(pi(), loops, s.seed)?,
             };
             let f = Fitted::Operators(w.model.clone());

@@ -341,6 +341,7 @@ mod tests {
                 None,
                 vec![0.01, 0.1],
             ),
+            operators(Basis::generalised(0.0, 1.0, 8, 0, 0.3), None, vec![]),
             Fitted::Thesis(Thesis {
                 d_v: 2.0,
                 alpha: 0.3,

@@ -9,6 +9,15 @@
 //! offset. Its memory wipes out: a larger excursion erases the smaller ones inside it, so
 //! nested minor loops close where they began (Bouc–Wen's minor loops do not).
 //!
+//! The **generalised** Prandtl–Ishlinskii model (Al Janaideh, Rakheja & Su 2009, with one
+//! envelope for both branches) runs the plays on an envelope of the input, `γ(v) = v +
+//! a (v − c)²/s` over the fitted range (`c`, `s` its centre and half-width; continued
+//! linearly with its edge slopes beyond), `|a| ≤ 0.45` so that `γ` is strictly
+//! increasing: the loop is wider at one end of the range than at the other (an
+//! asymmetric loop), which the classical model's symmetric plays cannot give. The
+//! envelope keeps the range's half-width (`γ(c ± s) = c ± s + a s`), so the same
+//! threshold grid serves.
+//!
 //! **Preisach model**, discretised in hysteron-weight form: relays `R_ab` (up when
 //! `v >= a`, down when `v <= b`, `a >= b`) on a fine grid of thresholds, grouped into the
 //! cells of a coarse `K × K` triangular grid; each cell's column is the mean state of its
@@ -41,6 +50,10 @@ pub enum Basis {
         scale: f64,
         /// Polynomial degree (0 or 1: none; 2, 3: terms `s^2 .. s^degree`).
         degree: usize,
+        /// Envelope curvature `a` of the generalised model (`None`: the classical one):
+        /// the plays act on `γ(v) = v + a (v − centre)² / scale` (module docs).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        envelope: Option<f64>,
     },
     /// Relays grouped into coarse cells.
     Preisach {
@@ -53,6 +66,27 @@ pub enum Basis {
         /// Fine relays per coarse level.
         sub: usize,
     },
+}
+
+/// The largest envelope curvature `|a|` allowed: `γ' = 1 ± 2a` at the range's ends stays
+/// at least 0.1, so `γ` is strictly increasing and the model invertible.
+pub const MAX_ENVELOPE: f64 = 0.45;
+
+/// The envelope `γ(v) = v + a (v − c)² / s` on `[c − s, c + s]`, continued linearly with
+/// its edge slopes beyond.
+#[inline]
+fn envelope(a: Option<f64>, c: f64, s: f64, v: f64) -> f64 {
+    let Some(a) = a else {
+        return v;
+    };
+    let x = (v - c) / s;
+    if x > 1.0 {
+        c + s + a * s + (1.0 + 2.0 * a) * (v - c - s)
+    } else if x < -1.0 {
+        c - s + a * s + (1.0 - 2.0 * a) * (v - c + s)
+    } else {
+        v + a * s * x * x
+    }
 }
 
 /// The operators' memory while stepping.
@@ -74,7 +108,18 @@ impl Basis {
             centre: 0.5 * (hi + lo),
             scale: half.max(f64::MIN_POSITIVE),
             degree,
+            envelope: None,
         }
+    }
+
+    /// A generalised Prandtl–Ishlinskii basis: [`Self::prandtl_ishlinskii`] with the plays
+    /// on the envelope of curvature `a` (clamped to ±[`MAX_ENVELOPE`]).
+    pub fn generalised(lo: f64, hi: f64, n: usize, degree: usize, a: f64) -> Self {
+        let mut b = Self::prandtl_ishlinskii(lo, hi, n, degree);
+        if let Basis::PrandtlIshlinskii { envelope, .. } = &mut b {
+            *envelope = Some(a.clamp(-MAX_ENVELOPE, MAX_ENVELOPE));
+        }
+        b
     }
 
     /// A Preisach basis of `levels` coarse levels over `[lo, hi]`, 8 relays a level.
@@ -157,7 +202,13 @@ impl Basis {
     /// The state at rest at `v0` (module docs).
     pub fn start(&self, v0: f64) -> State {
         match self {
-            Basis::PrandtlIshlinskii { thresholds, .. } => State::Plays(vec![v0; thresholds.len()]),
+            Basis::PrandtlIshlinskii {
+                thresholds,
+                centre,
+                scale,
+                envelope: a,
+                ..
+            } => State::Plays(vec![envelope(*a, *centre, *scale, v0); thresholds.len()]),
             Basis::Preisach { .. } => {
                 let (lo, h, nf) = self.fine();
                 // Fine thresholds at cell midpoints: a_i = lo + (i + 1/2) h.
@@ -188,11 +239,13 @@ impl Basis {
                     centre,
                     scale,
                     degree,
+                    envelope: a,
                 },
                 State::Plays(w),
             ) => {
+                let g = envelope(*a, *centre, *scale, v);
                 for (i, (&r, wi)) in thresholds.iter().zip(w.iter_mut()).enumerate() {
-                    *wi = (v - r).max((v + r).min(*wi));
+                    *wi = (g - r).max((g + r).min(*wi));
                     row[i] = *wi;
                 }
                 let s = (v - centre) / scale;
@@ -360,6 +413,47 @@ mod tests {
         );
         let rev = out(&[0.0, 1.0, 1.5, 1.0]);
         assert!((rev[1] - rev[3]).abs() < 1e-12);
+    }
+
+    /// The generalised model's envelope keeps the range's half-width (`γ(c ± s) = c ± s +
+    /// a s`), is continuous with a continuous slope at the range's ends, strictly
+    /// increasing at the largest curvature, and the play of threshold 0 follows it.
+    #[test]
+    fn envelope_is_increasing_and_smooth() {
+        let (c, s) = (1.0, 2.0);
+        for a in [-MAX_ENVELOPE, 0.2, MAX_ENVELOPE] {
+            let g = |v: f64| envelope(Some(a), c, s, v);
+            assert!((g(c + s) - (c + s + a * s)).abs() < 1e-12);
+            assert!((g(c - s) - (c - s + a * s)).abs() < 1e-12);
+            let d = 1e-7;
+            for edge in [c - s, c + s] {
+                let inside = if edge > c {
+                    (g(edge) - g(edge - d)) / d
+                } else {
+                    (g(edge + d) - g(edge)) / d
+                };
+                let outside = if edge > c {
+                    (g(edge + d) - g(edge)) / d
+                } else {
+                    (g(edge) - g(edge - d)) / d
+                };
+                assert!(
+                    (inside - outside).abs() < 1e-5,
+                    "a {a}: {inside} vs {outside}"
+                );
+            }
+            let vs: Vec<f64> = (0..=200)
+                .map(|k| c - 2.0 * s + 4.0 * s * k as f64 / 200.0)
+                .collect();
+            assert!(
+                vs.windows(2)
+                    .all(|w| g(w[1]) - g(w[0]) >= 0.1 * (w[1] - w[0]) - 1e-12)
+            );
+            let b = Basis::generalised(c - s, c + s, 4, 0, a);
+            for (r, &v) in rows(&b, &vs).iter().zip(&vs) {
+                assert!((r[0] - g(v)).abs() < 1e-12);
+            }
+        }
     }
 
     /// A play of threshold 0 is the input; a Preisach cell's mean state lies in [−1, 1]

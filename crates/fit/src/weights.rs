@@ -13,7 +13,7 @@ use crate::covariance::{Uncertainty, uncertainty};
 use crate::data::Loop;
 use crate::dynamics::lag_step;
 use crate::linear::{Accumulator, Reduced, Solution, solve};
-use crate::operators::{Basis, State};
+use crate::operators::{Basis, MAX_ENVELOPE, State};
 use crate::optim::{self, Bounds, Levenberg, Swarm};
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
@@ -158,11 +158,22 @@ impl WeightedOperators {
         y
     }
 
-    /// Parameter names (weights, then `tau_s` when present).
+    /// The envelope curvature of a generalised Prandtl–Ishlinskii basis.
+    fn envelope(&self) -> Option<f64> {
+        match &self.basis {
+            Basis::PrandtlIshlinskii { envelope, .. } => *envelope,
+            Basis::Preisach { .. } => None,
+        }
+    }
+
+    /// Parameter names (weights, then `tau_s` or `envelope` when present).
     pub fn names(&self) -> Vec<String> {
         let mut n = self.layout().names();
         if self.tau.is_some() {
             n.push("tau_s".into());
+        }
+        if self.envelope().is_some() {
+            n.push("envelope".into());
         }
         n
     }
@@ -170,9 +181,8 @@ impl WeightedOperators {
     /// Parameter values in [`Self::names`] order.
     pub fn values(&self) -> Vec<f64> {
         let mut v = self.weights.clone();
-        if let Some(t) = self.tau {
-            v.push(t);
-        }
+        v.extend(self.tau);
+        v.extend(self.envelope());
         v
     }
 }
@@ -455,43 +465,30 @@ fn check(lay: &Layout, loops: &[Loop]) -> Result<(), FitError> {
 /// Samples of the coarse copy the lag's global stage runs on.
 const COARSE_SAMPLES: usize = 8000;
 
-/// Fit the rate-dependent model: the weights of `basis` and the lag's time constant,
-/// searched (log scale) between a quarter of the shortest sample interval (no lag) and a
-/// quarter of the shortest loop's duration. The operators keep the overall sign the
-/// rate-independent fit gives them (the lag adds lag; it does not turn a loop around).
-pub fn fit_lagged(basis: Basis, loops: &[Loop], seed: u64) -> Result<WeightFit, FitError> {
-    let lay = Layout {
-        basis,
-        creep: vec![],
-    };
-    check(&lay, loops)?;
-    let sign = Some(solve_weights(&lay, None, None, loops).sign);
-    let dt_min = loops
-        .iter()
-        .flat_map(|l| l.t.windows(2).map(|w| w[1] - w[0]))
-        .fold(f64::INFINITY, f64::min);
-    let span = loops
-        .iter()
-        .map(|l| l.t[l.t.len() - 1] - l.t[0])
-        .fold(f64::INFINITY, f64::min);
-    let (lo, hi) = ((0.25 * dt_min).ln(), (0.25 * span).ln());
-    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-        return Err(FitError::Setup {
-            message: format!(
-                "cannot search a lag: shortest sample step {dt_min} s, shortest loop {span} s"
-            ),
-        });
-    }
-    let tau_of = |x: f64| (lo + (hi - lo) * x).exp();
+/// A model with one nonlinear parameter, by the parameter's value: its layout and lag.
+type ByValue<'a> = &'a (dyn Fn(f64) -> (Layout, Option<f64>) + Sync);
+
+/// The search of one nonlinear parameter by variable projection: the weights solved by
+/// bounded linear least squares (operators' sign `sign`) at each trial value
+/// `value_of(x)`, `x` in [0, 1]; a swarm on a coarse copy of the loops, then
+/// Levenberg–Marquardt on all samples. Returns the value found, the local stage's
+/// iterations, the evaluations and the coarse copy's decimation.
+fn profile_search(
+    model: ByValue,
+    value_of: &(dyn Fn(f64) -> f64 + Sync),
+    loops: &[Loop],
+    sign: Option<f64>,
+    seed: u64,
+) -> Result<(f64, u64, u64, usize), FitError> {
     let total: usize = loops.iter().map(|l| l.input.len()).sum();
     let every = total.div_ceil(COARSE_SAMPLES).max(1);
     let coarse: Vec<Loop> = loops.iter().map(|l| l.every(every)).collect();
     let residuals = |x: &[f64], ls: &[Loop]| -> Result<Vec<f64>, FitError> {
-        let tau = Some(tau_of(x[0]));
+        let (lay, tau) = model(value_of(x[0]));
         let s = solve_weights(&lay, tau, sign, ls);
         let m = WeightedOperators {
-            basis: lay.basis.clone(),
-            creep: vec![],
+            basis: lay.basis,
+            creep: lay.creep,
             tau,
             weights: s.weights,
         };
@@ -526,29 +523,81 @@ pub fn fit_lagged(basis: Basis, loops: &[Loop], seed: u64) -> Result<WeightFit, 
             message: other.to_string(),
         },
     })?;
-    let tau = tau_of(o.x[0]);
-    let s = solve_weights(&lay, Some(tau), sign, loops);
-    let mut unc = weight_uncertainty(&lay, Some(tau), &s);
-    // tau's standard error from the profiled cost's curvature in ln tau:
-    // var(ln tau) = 2 s^2 / S''.
-    let h = 0.02f64;
-    let sp = solve_weights(&lay, Some(tau * h.exp()), sign, loops).rss;
-    let sm = solve_weights(&lay, Some(tau * (-h).exp()), sign, loops).rss;
-    let curv = (sp - 2.0 * s.rss + sm) / (h * h);
+    Ok((value_of(o.x[0]), o.iterations, o.evaluations, every))
+}
+
+/// The profiled parameter's standard error from the curvature of the profiled cost at
+/// `value` (`var = 2 s² / S''`), in `ln value` (`log`, a positive scale; step 0.02) or in
+/// `value` itself (step `step`); infinite where the cost is not curved.
+fn profile_std(
+    model: ByValue,
+    value: f64,
+    log: bool,
+    step: f64,
+    s: &Solved,
+    loops: &[Loop],
+    sign: Option<f64>,
+) -> f64 {
+    let rss = |v: f64| {
+        let (lay, tau) = model(v);
+        solve_weights(&lay, tau, sign, loops).rss
+    };
+    let (sp, sm) = if log {
+        (rss(value * step.exp()), rss(value * (-step).exp()))
+    } else {
+        (rss(value + step), rss(value - step))
+    };
+    let curv = (sp - 2.0 * s.rss + sm) / (step * step);
     let dof = s.reduced.rows.saturating_sub(s.free.len() + 1).max(1) as f64;
-    let k = unc.std.len() - 1;
-    unc.std[k] = if curv > 0.0 {
-        tau * (2.0 * s.rss / dof / curv).sqrt()
+    if curv > 0.0 {
+        let sd = (2.0 * s.rss / dof / curv).sqrt();
+        if log { value * sd } else { sd }
     } else {
         f64::INFINITY
+    }
+}
+
+/// Fit the rate-dependent model: the weights of `basis` and the lag's time constant,
+/// searched (log scale) between a quarter of the shortest sample interval (no lag) and a
+/// quarter of the shortest loop's duration. The operators keep the overall sign the
+/// rate-independent fit gives them (the lag adds lag; it does not turn a loop around).
+pub fn fit_lagged(basis: Basis, loops: &[Loop], seed: u64) -> Result<WeightFit, FitError> {
+    let lay = Layout {
+        basis,
+        creep: vec![],
     };
+    check(&lay, loops)?;
+    let sign = Some(solve_weights(&lay, None, None, loops).sign);
+    let dt_min = loops
+        .iter()
+        .flat_map(|l| l.t.windows(2).map(|w| w[1] - w[0]))
+        .fold(f64::INFINITY, f64::min);
+    let span = loops
+        .iter()
+        .map(|l| l.t[l.t.len() - 1] - l.t[0])
+        .fold(f64::INFINITY, f64::min);
+    let (lo, hi) = ((0.25 * dt_min).ln(), (0.25 * span).ln());
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(FitError::Setup {
+            message: format!(
+                "cannot search a lag: shortest sample step {dt_min} s, shortest loop {span} s"
+            ),
+        });
+    }
+    let model = |tau: f64| (lay.clone(), Some(tau));
+    let tau_of = |x: f64| (lo + (hi - lo) * x).exp();
+    let (tau, iterations, evaluations, every) = profile_search(&model, &tau_of, loops, sign, seed)?;
+    let s = solve_weights(&lay, Some(tau), sign, loops);
+    let mut unc = weight_uncertainty(&lay, Some(tau), &s);
+    let k = unc.std.len() - 1;
+    unc.std[k] = profile_std(&model, tau, true, 0.02, &s, loops, sign);
+    let total: usize = loops.iter().map(|l| l.input.len()).sum();
     Ok(WeightFit {
         // The weights', and the lag's where the profiled cost is curved in it.
-        determined: s.determined + usize::from(curv > 0.0),
+        determined: s.determined + usize::from(unc.std[k].is_finite()),
         notes: vec![
             format!(
-                "lag time constant by variable projection: swarm on every {every}th sample, then Levenberg–Marquardt on all {total} samples ({} iterations); weights by bounded linear least squares at each trial",
-                o.iterations
+                "lag time constant by variable projection: swarm on every {every}th sample, then Levenberg–Marquardt on all {total} samples ({iterations} iterations); weights by bounded linear least squares at each trial"
             ),
             format!("searched tau in [{:.3e}, {:.3e}] s", lo.exp(), hi.exp()),
         ],
@@ -560,7 +609,64 @@ pub fn fit_lagged(basis: Basis, loops: &[Loop], seed: u64) -> Result<WeightFit, 
         },
         uncertainty: unc,
         cost: s.rss,
-        iterations: o.iterations,
-        evaluations: o.evaluations + 4,
+        iterations,
+        evaluations: evaluations + 4,
+    })
+}
+
+/// Fit the generalised Prandtl–Ishlinskii model ([`Basis::generalised`]): `n` plays and
+/// a polynomial of `degree` over `[lo, hi]` on the input's envelope, the envelope
+/// curvature searched over ±[`MAX_ENVELOPE`] by variable projection (as [`fit_lagged`]),
+/// the weights exact at each trial. `a = 0` is the classical model, so the fit is never
+/// worse than it on the fit data; the operators keep the classical fit's sign.
+pub fn fit_generalised(
+    lo: f64,
+    hi: f64,
+    n: usize,
+    degree: usize,
+    loops: &[Loop],
+    seed: u64,
+) -> Result<WeightFit, FitError> {
+    let model = |a: f64| {
+        (
+            Layout {
+                basis: Basis::generalised(lo, hi, n, degree, a),
+                creep: vec![],
+            },
+            None,
+        )
+    };
+    let classical = model(0.0).0;
+    check(&classical, loops)?;
+    let sign = Some(solve_weights(&classical, None, None, loops).sign);
+    let a_of = |x: f64| MAX_ENVELOPE * (2.0 * x - 1.0);
+    let (a, iterations, evaluations, every) = profile_search(&model, &a_of, loops, sign, seed)?;
+    let lay = model(a).0;
+    let s = solve_weights(&lay, None, sign, loops);
+    let mut unc = weight_uncertainty(&lay, None, &s);
+    let std = profile_std(&model, a, false, 0.01, &s, loops, sign);
+    unc.std.push(std);
+    let total: usize = loops.iter().map(|l| l.input.len()).sum();
+    let mut notes = vec![format!(
+        "envelope curvature by variable projection over [-{MAX_ENVELOPE}, {MAX_ENVELOPE}]: swarm on every {every}th sample, then Levenberg–Marquardt on all {total} samples ({iterations} iterations); weights by bounded linear least squares at each trial"
+    )];
+    if a.abs() >= MAX_ENVELOPE * (1.0 - 1e-6) {
+        notes.push(format!(
+            "the envelope curvature ends on its bound ({a:.3}): a steeper envelope would make the model non-invertible"
+        ));
+    }
+    Ok(WeightFit {
+        determined: s.determined + usize::from(std.is_finite()),
+        notes,
+        model: WeightedOperators {
+            basis: lay.basis,
+            creep: vec![],
+            tau: None,
+            weights: s.weights,
+        },
+        uncertainty: unc,
+        cost: s.rss,
+        iterations,
+        evaluations: evaluations + 4,
     })
 }

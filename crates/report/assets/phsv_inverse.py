@@ -52,9 +52,23 @@ class Basis:
         else:
             raise ValueError(f"unknown operator basis {kind}")
 
+    def envelope(self, v):
+        """The generalised model's input envelope (phsv_fit::operators)."""
+        p = self.p
+        a = p.get("envelope")
+        if a is None:
+            return v
+        c, s = p["centre"], p["scale"]
+        x = (v - c) / s
+        if x > 1.0:
+            return c + s + a * s + (1.0 + 2.0 * a) * (v - c - s)
+        if x < -1.0:
+            return c - s + a * s + (1.0 - 2.0 * a) * (v - c + s)
+        return v + a * s * x * x
+
     def start(self, v0):
         if self.kind == "PrandtlIshlinskii":
-            return [v0] * len(self.p["thresholds"])
+            return [self.envelope(v0)] * len(self.p["thresholds"])
         lo, h, nf = self.p["lower"], self.h, self.nf
         up = []
         for a in range(nf):
@@ -68,8 +82,9 @@ class Basis:
         p = self.p
         if self.kind == "PrandtlIshlinskii":
             th = p["thresholds"]
+            g = self.envelope(v)
             for i, r in enumerate(th):
-                state[i] = max(v - r, min(v + r, state[i]))
+                state[i] = max(g - r, min(g + r, state[i]))
                 row[i] = state[i]
             s = (v - p["centre"]) / p["scale"]
             q = s

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 /// Model choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Form {
-    /// Fit every candidate below to the fit files and keep the one with the lowest
+    /// Fit every candidate below (but generalised-pi) to the fit files and keep the one with the lowest
     /// corrected Akaike criterion of its residual (validation files never enter the
     /// choice; they only report).
     Auto,
@@ -27,6 +27,9 @@ pub enum Form {
     RateDependent,
     /// Prandtl–Ishlinskii with creep operators in parallel.
     Creep,
+    /// Generalised Prandtl–Ishlinskii: the plays on a fitted envelope of the input
+    /// (asymmetric loops); fitted only when asked for, not by auto.
+    GeneralisedPi,
 }
 
 impl Form {
@@ -38,6 +41,7 @@ impl Form {
             Form::Preisach => Some(Kind::Preisach),
             Form::RateDependent => Some(Kind::RateDependent),
             Form::Creep => Some(Kind::Creep),
+            Form::GeneralisedPi => Some(Kind::GeneralisedPi),
         }
     }
 }
